@@ -16,6 +16,7 @@
 #include "ffsi/fluid/stepper.hpp"
 #include "ffsi/io/json.hpp"
 #include "ffsi/io/particle_writer.hpp"
+#include "ffsi/io/progress.hpp"
 #include "ffsi/io/time_series.hpp"
 
 using namespace ffsi;
@@ -179,6 +180,7 @@ int main(int argc, char** argv) {
 
     // The main loop: predictor, corrector, commit; host copies only on their schedules
     // (analysis samples, series rows every series_interval or else every 20 steps, fields).
+    io::ProgressLine progress("ffsi-fluid:", scene.end_time);
     try {
       Every series_due(series_interval);
       // The last step is clamped to end_time, but dt goes through Real (float): the time can
@@ -193,9 +195,12 @@ int main(int argc, char** argv) {
           series.row({s.time(), dt, kinetic_energy(s, scene.params.mass), double(s.guard_hits())});
         if (field_due.due(s.time()))
           write_fields(fields, s.fluid_host(), s.step(), s.time(), scene.params);
+        progress.update(long(s.step()), s.time());
       }
+      progress.finish();
     } catch (const std::runtime_error& e) {
       // Bad state: keep the last good one for inspection, then fail loudly.
+      progress.finish();
       write_fields(fields, s.last_good_host(), s.step(), s.time(), scene.params);
       log << "stopped: " << e.what() << "\n";
       std::cerr << "ffsi-fluid: " << e.what() << " (last good state written to " << args.out

@@ -26,6 +26,7 @@
 #include "ffsi/case/case_loader.hpp"
 #include "ffsi/coupling/config.hpp"
 #include "ffsi/io/checkpoint.hpp"
+#include "ffsi/io/progress.hpp"
 
 namespace {
 
@@ -320,8 +321,8 @@ int ffsi_run_main(int argc, char** argv) {
                run_id.c_str(), endpoint.c_str(), out.c_str());
 
   using Clock = std::chrono::steady_clock;
-  auto start = Clock::now();
   double end_time = c.end_time(), t = 0;
+  ffsi::io::ProgressLine progress("  ffsi run:", end_time);
   long steps = 0;
   std::string buf;
   int forwarded = 0, failed = -1;
@@ -359,14 +360,7 @@ int ffsi_run_main(int argc, char** argv) {
           double tt;
           if (std::sscanf(line.c_str(), "progress step=%ld t=%lf", &s, &tt) == 2) {
             steps = s, t = tt;
-            static Clock::time_point last_print;
-            if (Clock::now() - last_print < std::chrono::milliseconds(500)) continue;
-            last_print = Clock::now();
-            double wall = std::chrono::duration<double>(Clock::now() - start).count();
-            double rate = steps / std::max(wall, 1e-9);
-            double eta = end_time > 0 && t > 0 ? wall * (end_time - t) / t : 0;
-            std::fprintf(stderr, "\r  t = %.6g / %.6g s  step %ld  %.1f steps/s  ETA %.0f s   ", t,
-                         end_time, steps, rate, eta);
+            progress.update(steps, t);
           }
         }
       }
@@ -384,8 +378,9 @@ int ffsi_run_main(int argc, char** argv) {
         if (k.status != 0 && !(i == 0 && k.status == 130) && failed < 0) {
           failed = int(i);
           fail_at = Clock::now();
-          std::fprintf(stderr, "\nffsi run: %s exited with status %d: %s\n", k.name.c_str(),
-                       k.status, last_line(k.log).c_str());
+          progress.finish();
+          std::fprintf(stderr, "ffsi run: %s exited with status %d: %s\n", k.name.c_str(), k.status,
+                       last_line(k.log).c_str());
         }
       }
       all = all && k.done;
@@ -401,7 +396,7 @@ int ffsi_run_main(int argc, char** argv) {
         }
     }
   }
-  std::fprintf(stderr, "\n");
+  progress.finish();
   for (auto& k : kids)
     if (k.status != 0 && !(&k == &kids[0] && k.status == 130))
       std::fprintf(stderr, "ffsi run: %s: exit %d (log %s)\n", k.name.c_str(), k.status,
