@@ -15,5 +15,9 @@ endif()
 if(FFSI_HAVE_CUDA)
   # Skips without a GPU (counted as passed): run on a GPU machine with ctest -L gpu.
   ffsi_add_gtest(test_fluid_gpu LABEL gpu SOURCES test_taylor_green_gpu.cu LIBS ffsi_fluid_core)
+  # The same comparison with the device's expf in place of __expf (a diagnostic of how much of
+  # the CPU/CUDA difference the fast intrinsic makes).
+  ffsi_add_gtest(test_fluid_gpu_precise_exp LABEL gpu SOURCES test_taylor_green_gpu.cu LIBS ffsi_fluid_core)
+  target_compile_definitions(test_fluid_gpu_precise_exp PRIVATE FFSI_PRECISE_EXP)
   ffsi_add_gtest(test_fluid_open_boundaries_gpu LABEL gpu SOURCES test_open_boundaries_gpu.cu LIBS ffsi_fluid_core)
 endif()

@@ -1,13 +1,19 @@
-// CPU and CUDA backends on the same Taylor-Green run (50^2, Re = 100) after 1000 steps.
-// Tolerance: both run float with the same functors and the same (stable) cell order, so they
-// differ only by rounding (FMA contraction, __expf ~2 ulp): ~1e-7 per operation, grown over
-// 1000 steps of a non-chaotic flow to well below 1e-4 of U. We allow 1e-4 U per particle
-// and 1e-5 relative on the kinetic energy; a real backend bug (a missed neighbour, a race)
-// gives O(1e-2) or more.
+// CPU and CUDA backends on the same Taylor-Green run (50^2, Re = 100).
+// Both run float with the same functors and the same stable cell order, so they differ only by
+// rounding (FMA contraction, __expf). That rounding does not stay small: the particle system is
+// chaotic. Measured on the CPU (2026-12-12): one ulp added to one velocity component grows to
+// max |du| = 4e-7 after 10 steps, 4e-3 after 100 and 0.5 U after 1000, and the kinetic energy
+// after 1000 steps of five such one-ulp seeds spreads by 2.7e-4 relative. So the backends are
+// compared (1) particle by particle over a short horizon, where rounding is still ~1e-6 and a
+// real bug (a missed neighbour, a race, a wrong wall or periodic image) gives 1e-3 or more in
+// one step, and (2) in the statistics after 1000 steps (kinetic energy), against a bound four
+// times the measured seed spread. Each check prints its numbers for the record.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 #include <map>
+#include <vector>
 
 #include "ffsi/core/backend_cuda.cuh"
 #include "tgv_common.hpp"
@@ -15,36 +21,63 @@
 using namespace ffsi;
 using namespace ffsi::fluid;
 
+namespace {
+
+// Snapshots of the run after each step count in `at` (ascending).
 template <class Exec>
-FluidHost<2> run_tgv(int steps, Real dt) {
+std::vector<FluidHost<2>> run_tgv(const std::vector<int>& at, Real dt, bool seed_ulp = false) {
   auto P = tgv::tgv_params(50);
   auto f = lattice<2>(P.lo, P.hi, P.dx, P.rho0);
   taylor_green_init(f, P, 1, 1);
+  if (seed_ulp) f.u[97][0] = std::nextafter(f.u[97][0], Real(10));
   FluidSolver<Exec, 2> s(P);
   s.set_fluid(f);
-  for (int i = 0; i < steps; ++i) {
-    s.predict(dt);
-    s.correct(dt);
-    s.commit();
+  std::vector<FluidHost<2>> out;
+  int done = 0;
+  for (int k : at) {
+    for (; done < k; ++done) {
+      s.predict(dt);
+      s.correct(dt);
+      s.commit();
+    }
+    out.push_back(s.fluid_host());
   }
-  return s.fluid_host();
+  return out;
 }
+
+double max_du(const FluidHost<2>& a, const FluidHost<2>& b) {
+  std::map<std::uint32_t, std::size_t> where;
+  for (std::size_t i = 0; i < b.id.size(); ++i) where[b.id[i]] = i;
+  double du = 0;
+  for (std::size_t i = 0; i < a.id.size(); ++i)
+    du = std::max<double>(du, norm(a.u[i] - b.u[where.at(a.id[i])]));
+  return du;
+}
+
+const std::vector<int> kSteps = {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000};
+
+}  // namespace
 
 TEST(FluidGpu, TaylorGreenMatchesCpu) {
   if (!cuda_available()) GTEST_SKIP() << "no CUDA device: " << cuda_device_description();
   std::printf("device: %s\n", cuda_device_description().c_str());
   const auto P = tgv::tgv_params(50);
   const Real dt = P.cfl * P.h / (P.c + 1);  // fixed, so both runs take identical steps
-  const auto a = run_tgv<Cpu>(1000, dt);
-  const auto b = run_tgv<Cuda>(1000, dt);
-  ASSERT_EQ(a.x.size(), b.x.size());
-  std::map<std::uint32_t, std::size_t> where;
-  for (std::size_t i = 0; i < b.id.size(); ++i) where[b.id[i]] = i;
-  double du = 0;
-  for (std::size_t i = 0; i < a.id.size(); ++i)
-    du = std::max<double>(du, norm(a.u[i] - b.u[where[a.id[i]]]));
-  const double ea = tgv::kinetic_energy(a, P.mass), eb = tgv::kinetic_energy(b, P.mass);
-  std::printf("max |u_cpu - u_cuda| = %g, KE cpu %.8g cuda %.8g\n", du, ea, eb);
-  EXPECT_LT(du, 1e-4);
-  EXPECT_LT(std::abs(ea - eb) / ea, 1e-5);
+  const auto cpu = run_tgv<Cpu>(kSteps, dt);
+  const auto seeded = run_tgv<Cpu>(kSteps, dt, true);
+  const auto gpu = run_tgv<Cuda>(kSteps, dt);
+  std::printf("%6s %14s %14s %14s %14s\n", "step", "|du| cpu-cuda", "|du| cpu-ulp", "KE cpu",
+              "KE cuda");
+  for (std::size_t i = 0; i < kSteps.size(); ++i) {
+    ASSERT_EQ(cpu[i].x.size(), gpu[i].x.size());
+    std::printf("%6d %14.4g %14.4g %14.8g %14.8g\n", kSteps[i], max_du(cpu[i], gpu[i]),
+                max_du(cpu[i], seeded[i]), tgv::kinetic_energy(cpu[i], P.mass),
+                tgv::kinetic_energy(gpu[i], P.mass));
+  }
+  // (1) Short horizon: rounding only.
+  for (std::size_t i = 0; kSteps[i] <= 5; ++i) EXPECT_LT(max_du(cpu[i], gpu[i]), 1e-5) << kSteps[i];
+  // (2) After 1000 steps: the kinetic energy within 4x the one-ulp seed spread.
+  const double ea = tgv::kinetic_energy(cpu.back(), P.mass);
+  const double eb = tgv::kinetic_energy(gpu.back(), P.mass);
+  EXPECT_LT(std::abs(ea - eb) / ea, 1e-3);
 }

@@ -76,9 +76,10 @@ struct PressureVolumeFn {
 };
 
 // exp in Real precision (float exp on the host, fast intrinsic on the device): the Gaussian
-// dominated the profile when it went through double exp.
+// dominated the profile when it went through double exp. FFSI_PRECISE_EXP takes the device's
+// expf instead (the backend-consistency diagnostic builds both).
 FFSI_INLINE Real real_exp(Real v) {
-#if defined(__CUDA_ARCH__) && !defined(FFSI_REAL_IS_DOUBLE)
+#if defined(__CUDA_ARCH__) && !defined(FFSI_REAL_IS_DOUBLE) && !defined(FFSI_PRECISE_EXP)
   return __expf(v);
 #else
   return std::exp(v);
