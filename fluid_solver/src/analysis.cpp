@@ -258,6 +258,7 @@ void analysis_sample(const Scene2& scene, AnalysisState& st, const FluidStepper<
   st.t.push_back(s.time());
   st.fx.push_back(fx);
   st.fy.push_back(fy);
+  if (st.on_load_sample) st.on_load_sample(s.time(), fx, fy);
 }
 
 Metrics analysis_end(const casefile::LoadedCase& loaded, const Scene2& s, const AnalysisState& st,

@@ -2,6 +2,7 @@
 // Metric names are those of issue 3 / docs/validation.md.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -27,6 +28,9 @@ struct AnalysisState {
   // need only the initial and final states.
   double sample_interval = 0, next_sample = 0;
   std::vector<double> t, fx, fy;  // force history on the wall set "cylinder" (CYLINDER)
+  // Called with each force sample as it is taken (main writes it to RUN/cylinder_loads.csv, so
+  // a run stopped early still leaves its force history).
+  std::function<void(double t, double fx, double fy)> on_load_sample;
   // CAVITY: probe points (Ghia's u-points on x = L/2, then his v-points on y = L/2), the lid
   // speed, and the sums of the sampled velocity component and of its square at each probe.
   std::vector<V<2>> probes;

@@ -170,6 +170,14 @@ int main(int argc, char** argv) {
       return 0;
     }
     AnalysisState ast = analysis_begin(loaded, scene, s);
+    std::unique_ptr<io::TimeSeriesWriter> loads_csv;
+    if (F.analysis() == casefile::FluidSection::CYLINDER) {
+      loads_csv = std::make_unique<io::TimeSeriesWriter>(
+          args.out + "/cylinder_loads.csv",
+          std::vector<io::TimeSeriesWriter::Column>{
+              {"time", "s"}, {"force_x", "N/m"}, {"force_y", "N/m"}});
+      ast.on_load_sample = [&](double t, double fx, double fy) { loads_csv->row({t, fx, fy}); };
+    }
     io::ParticleWriter fields(args.out, "fluid", 2);
     io::TimeSeriesWriter series(
         args.out + "/series.csv",
