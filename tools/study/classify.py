@@ -45,7 +45,9 @@ F_CUT = 2.0
 T_SKIP = 2.0
 NOISE_RATIO = 0.2
 
-_FLUID_ERR = re.compile(r"step (\d+) \(t = ([^)]+)\): particle id (\d+): (field [^\n\r]*)")
+# Since 2026-12-12 the message names the particle's position too: "particle id I at x = (..): ".
+_FLUID_ERR = re.compile(
+    r"step (\d+) \(t = ([^)]+)\): particle id (\d+)(?: at x = \(([^)]*)\))?: (field [^\n\r]*)")
 
 
 def read_csv(path):
@@ -182,7 +184,9 @@ def classify(run_dir, end_time, rc, timed_out, resolution):
     if m:
         r["outcome"] = "blew_up"
         r["blowup"] = dict(step=int(m.group(1)), time=float(m.group(2)), particle=int(m.group(3)),
-                           field=m.group(4).split()[1], message=m.group(0).strip())
+                           field=m.group(5).split()[1], message=m.group(0).strip())
+        if m.group(4):
+            r["blowup"]["position"] = [float(v) for v in m.group(4).split(",")]
         r["message"] = "ffsi-fluid: " + m.group(0).strip()
     elif timed_out:
         r["outcome"] = "timeout"

@@ -395,7 +395,9 @@ void FluidSolver<Exec, D>::commit() {
     std::ostringstream os;
     const Real r = h.rho[bad];
     os << "step " << step_ + 1 << " (t = " << time_ + last_dt_ << "): particle id " << h.id[bad]
-       << ": ";
+       << " at x = (";
+    for (int i = 0; i < D; ++i) os << (i ? ", " : "") << h.x[bad][i];
+    os << "): ";
     if (!(r == r) || !(r / P_.rho0 >= P_.rho_lo && r / P_.rho0 <= P_.rho_hi))
       os << "field rho = " << r << " outside [" << P_.rho_lo * P_.rho0 << ", "
          << P_.rho_hi * P_.rho0 << "]";
