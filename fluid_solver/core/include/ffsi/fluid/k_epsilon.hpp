@@ -25,6 +25,26 @@ struct KEpsilonConstants {
   // Floors that only guard against 0/0 on a fluid that has no turbulence at all (k0 = 0):
   // they are far below any physical value a case can set, so they never act as a clip.
   T k_floor = T(1e-20), eps_floor = T(1e-20);
+  // Discretisation choices of the production and wall terms (issue 5, channel_kepsilon study in
+  // docs/kepsilon.md); each can be switched off to get the earlier scheme back.
+  // * smooth_production: P from the Shepard average of the neighbours' velocity gradients,
+  //   which removes the particle-scale noise of the SPH gradient and keeps the mean shear.
+  // * kato_launder: P = nu_t S Omega (Kato & Launder 1993) instead of nu_t S^2: the same in
+  //   shear, zero in irrotational strain, so the weakly compressible scheme's acoustic modes
+  //   (pure compression) and stagnation points produce no k.
+  // * wall_gradient: in the wall-function zone (a no-slip wall within the support, log layer)
+  //   du_t/dn of the production gradient is the log law's u_tau/(kappa y): Eq. 5's wall term
+  //   sees u = 0 at the wall across the unresolved log-law slip and overestimated it 1.6x.
+  // * bulk_viscosity: the nu_t grad(div u) part of div(nu_t grad u^T) (Eq. 9), missing before:
+  //   with p_t's -(2/3) grad(nu_t div u) the compressive modes are damped by (4/3) nu_t, not 1/3.
+  // * wall_shear_first_layer: the log-law wall shear (nu_w) only on the first particle layer
+  //   (y < dx), the wall-adjacent "cell" of a wall function; the layers behind it, whose kernel
+  //   also reaches the wall, keep the laminar wall term instead of taking u_tau^2 a second time.
+  bool smooth_production = true;
+  bool wall_shear_first_layer = true;
+  bool kato_launder = true;
+  bool wall_gradient = true;
+  bool bulk_viscosity = true;
 };
 
 // What the fluid solver needs to run the model: the constants, the inflow (and initial) values
@@ -52,6 +72,21 @@ FFSI_INLINE T production(T nu_t, const T (&G)[D][D]) {
   for (int i = 0; i < D; ++i)
     for (int j = 0; j < D; ++j) s += G[i][j] * (G[i][j] + G[j][i]);
   return nu_t * s;
+}
+
+// Kato & Launder (1993): P = nu_t S Omega, S = sqrt(2 S_ij S_ij), Omega = sqrt(2 W_ij W_ij)
+// (S, W the symmetric and antisymmetric parts of G). Equal to nu_t S^2 in simple shear
+// (S = Omega); zero for irrotational strain (stagnation points, compression waves).
+template <int D, class T>
+FFSI_INLINE T production_kl(T nu_t, const T (&G)[D][D]) {
+  T s2 = T(0), w2 = T(0);
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j < D; ++j) {
+      const T sp = G[i][j] + G[j][i], wm = G[i][j] - G[j][i];
+      s2 += sp * sp, w2 += wm * wm;
+    }
+  // 2 S_ij S_ij = s2 / 2, 2 W_ij W_ij = w2 / 2
+  return nu_t * sqrt(T(0.5) * s2) * sqrt(T(0.5) * w2);
 }
 
 // One explicit step of dk/dt = P + Dk - eps, deps/dt = (eps/k)(c1 P - c2 eps) + De,

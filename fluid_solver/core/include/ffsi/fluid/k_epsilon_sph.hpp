@@ -64,23 +64,7 @@ struct KEpsPrepassFn {
     if (near_wall)
       for (int i = 0; i < D; ++i)
         for (int j = 0; j < D; ++j) G[i][j] /= shep;
-    Grad<D> g;
-    Real div = 0;
-    for (int i = 0; i < D; ++i) {
-      div += G[i][i];
-      for (int j = 0; j < D; ++j) g.g[i][j] = G[i][j];
-    }
-    grad_u[a] = g;
-    // Below the floors there is no turbulence: nu_t = 0 and p_t = 0 exactly, so a case with
-    // k0 = 0 reproduces the laminar result (poiseuille_laminar_guard).
     const Real ka = k[a] > c.k_floor ? k[a] : Real(0);
-    const Real nt = eddy_viscosity(c, ka, eps[a]);
-    nut[a] = nt;
-    pt[a] = Real(2) / Real(3) * (ka + nt * div);
-    Real pr = production<D>(nt, G);
-    if (c.production_limit > Real(0) && pr > c.production_limit * eps[a])
-      pr = c.production_limit * eps[a];
-    prod[a] = pr;
     Real nw = P.nu, fk = Real(-1), fe = Real(-1);
     if (P.ke.wall_functions && nearest >= 0 && P.nu > Real(0)) {
       const V<D> am = grid.separation(xa, w.x[nearest]);
@@ -91,18 +75,86 @@ struct KEpsPrepassFn {
       const V<D> rel = ua - w.u[nearest];
       const Real speed = norm(rel - dot(rel, n) * n);
       const auto wf = wall_friction_velocity(c, speed, d, P.nu);
+      if (c.wall_gradient && wf.log_layer) {
+        // Wall-function zone: the Eq. 5 wall term sees the no-slip value u_m = 0 across the
+        // unresolved log-law slip, so du_t/dn is overestimated by ~1.6x in the first two
+        // layers (measured); replace that one component by the log law's u_tau / (kappa y).
+        const V<D> tv = (Real(1) / speed) * (rel - dot(rel, n) * n);
+        Real gtn = 0;
+        for (int i = 0; i < D; ++i)
+          for (int j = 0; j < D; ++j) gtn += tv[i] * G[i][j] * n[j];
+        const Real dlt = wf.u_tau / (c.kappa * d) - gtn;
+        for (int i = 0; i < D; ++i)
+          for (int j = 0; j < D; ++j) G[i][j] += dlt * tv[i] * n[j];
+      }
       // y+ switch: the log law only above y+ = 11.2; below it the laminar wall shear stays.
       if (wf.log_layer) {
-        nw = wf.u_tau * wf.u_tau * d / speed;
+        if (!c.wall_shear_first_layer || d < P.dx) nw = wf.u_tau * wf.u_tau * d / speed;
         if (d < P.dx) {  // first particle layer: local equilibrium values
           const auto eq = wall_equilibrium(c, wf.u_tau, d);
           fk = eq.k, fe = eq.eps;
         }
       }
     }
+    Grad<D> g;
+    Real div = 0;
+    for (int i = 0; i < D; ++i) {
+      div += G[i][i];
+      for (int j = 0; j < D; ++j) g.g[i][j] = G[i][j];
+    }
+    grad_u[a] = g;
+    // Below the floors there is no turbulence: nu_t = 0 and p_t = 0 exactly, so a case with
+    // k0 = 0 reproduces the laminar result (poiseuille_laminar_guard).
+    const Real nt = eddy_viscosity(c, ka, eps[a]);
+    nut[a] = nt;
+    pt[a] = Real(2) / Real(3) * (ka + nt * div);
+    Real pr = c.kato_launder ? production_kl<D>(nt, G) : production<D>(nt, G);
+    if (c.production_limit > Real(0) && pr > c.production_limit * eps[a])
+      pr = c.production_limit * eps[a];
+    prod[a] = pr;
     nu_w[a] = nw;
     wf_k[a] = fk;
     wf_eps[a] = fe;
+  }
+};
+
+// Production from the Shepard-smoothed velocity gradient (second pass after KEpsPrepassFn):
+//   <grad u>_a = sum_b grad u_b W_ab V_b / sum_b W_ab V_b   (fluid neighbours, self included)
+// The particle-scale noise of the SPH gradient is uncorrelated between neighbours and averages
+// out, the mean shear (smooth on the scale h) survives.
+template <int D>
+struct KEpsSmoothProdFn {
+  FluidParams<D> P;
+  CellGrid<D, Real> grid;
+  FluidView<D> f;
+  WallView<D> w;
+  bool has_thin;
+  const Real* eps;
+  const Grad<D>* grad_u;
+  const Real* nut;
+  Real* prod;
+  FFSI_INLINE void operator()(int a) const {
+    const auto K = P.kernel();
+    const auto& c = P.ke.c;
+    const V<D> xa = f.x[a];
+    const int thin_a = has_thin ? f.near_thin[a] : -1;
+    Real G[D][D] = {};
+    Real shep = 0;
+    for_each_neighbor(
+        grid, f.cell_start, f.x, xa, K.support(), [&](int b, const V<D>& dx, Real r2) {
+          if (b != a && has_thin && pair_crosses_thin_wall(w, grid, thin_a, f.near_thin[b], xa, dx))
+            return;
+          const Real wv = gauss(K, r2).w * f.vol[b];
+          shep += wv;
+          for (int i = 0; i < D; ++i)
+            for (int j = 0; j < D; ++j) G[i][j] += wv * grad_u[b].g[i][j];
+        });
+    for (int i = 0; i < D; ++i)
+      for (int j = 0; j < D; ++j) G[i][j] /= shep;
+    Real pr = c.kato_launder ? production_kl<D>(nut[a], G) : production<D>(nut[a], G);
+    if (c.production_limit > Real(0) && pr > c.production_limit * eps[a])
+      pr = c.production_limit * eps[a];
+    prod[a] = pr;
   }
 };
 

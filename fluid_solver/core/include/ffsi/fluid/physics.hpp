@@ -318,9 +318,13 @@ struct RatesFn {
     Real M[D][D] = {};
     V<D> graw = V<D>::zero();
     // k-eps: turbulent part of the viscous term, grad nu_t, diffusion of k and eps.
-    V<D> lapt = V<D>::zero(), gnut = V<D>::zero();
-    Real lk = 0, le = 0, nuta = 0, ka = 0, epsa = 0;
-    if constexpr (Turb) nuta = ke.nut[a], ka = ke.k[a], epsa = ke.eps[a];
+    V<D> lapt = V<D>::zero(), gnut = V<D>::zero(), gdiv = V<D>::zero();
+    Real lk = 0, le = 0, nuta = 0, ka = 0, epsa = 0, diva = 0;
+    const bool bulk = Turb && P.ke.c.bulk_viscosity;
+    if constexpr (Turb) {
+      nuta = ke.nut[a], ka = ke.k[a], epsa = ke.eps[a];
+      for (int i = 0; i < D; ++i) diva += ke.grad_u[a].g[i][i];
+    }
 
     Real shep = 0;  // Shepard sum sum_b W_ab V_b (self included), for the wall normalisation
     for_each_neighbor(
@@ -349,6 +353,11 @@ struct RatesFn {
             const Real nutb = ke.nut[b], ab = vb * gf;
             lapt += (ab * (nuta + nutb)) * uab;
             gnut += ((nutb - nuta) * vb) * gw;
+            if (bulk) {
+              Real divb = 0;
+              for (int i = 0; i < D; ++i) divb += ke.grad_u[b].g[i][i];
+              gdiv += ((divb - diva) * vb) * gw;
+            }
             const auto& c = P.ke.c;
             lk += ab * (Real(2) * P.nu + (nuta + nutb) / c.sigma_k) * (ka - ke.k[b]);
             le += ab * (Real(2) * P.nu + (nuta + nutb) / c.sigma_eps) * (epsa - ke.eps[b]);
@@ -431,7 +440,7 @@ struct RatesFn {
         gradp += ((Real(1) - shep) * rhoa) * gh;
       }
       lap *= inv;
-      if constexpr (Turb) lapt *= inv, gnut *= inv, lk *= inv, le *= inv;
+      if constexpr (Turb) lapt *= inv, gnut *= inv, lk *= inv, le *= inv, gdiv *= inv;
     }
     drho[a] = -rhoa * div + dcoef * diff;
     V<D> ac = (Real(-1) / rhoa) * gradp + P.nu * lap + P.g;
@@ -444,6 +453,7 @@ struct RatesFn {
       for (int i = 0; i < D; ++i)
         for (int j = 0; j < D; ++j) tr[i] += G.g[j][i] * gnut[j];
       ac += lapt + tr;
+      if (bulk) ac += nuta * gdiv;  // nu_t grad(div u), the rest of div(nu_t grad u^T)
       ke.dk[a] = lk;
       ke.deps[a] = le;
     }
