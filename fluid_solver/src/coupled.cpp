@@ -15,6 +15,7 @@
 //    shell's push on the fluid, so that load had the opposite sign (and blew up by step 83).
 #include "coupled.hpp"
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -271,8 +272,12 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
     // seconds at every committed step, beside the series so its regression baseline stays. A
     // restart keeps its rows up to the checkpoint, like the series (the seconds are timings).
     const std::vector<io::TimeSeriesWriter::Column> diag_columns{
-        {"t_star", "1"}, {"guard_hits", "1"}, {"sort", "s"}, {"prepass", "s"},
-        {"rates", "s"},  {"update", "s"},     {"loads", "s"}};
+        {"t_star", "1"}, {"guard_hits", "1"}, {"sort", "s"}, {"prepass", "s"}, {"rates", "s"},
+        {"update", "s"}, {"loads", "s"},      {"wait", "s"}, {"busy", "s"}};
+    // wait: time blocked for the coupler's next order (the shell's work, the transport, the
+    // coupler); busy: everything else the fluid does per stage (its phases above, the wall
+    // upload, the load download, output). Per step, wait / (wait + busy) is the coupling's share
+    // of the fluid process's time (issue 6 asks for < 10 % on the GPU).
     std::unique_ptr<io::TimeSeriesWriter> diag_ptr =
         restart.restarting()
             ? std::make_unique<io::TimeSeriesWriter>(out + "/diagnostics.csv", diag_columns,
@@ -325,8 +330,18 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
       }
       p.send_loads(std::move(loads));
     };
+    using Clock = std::chrono::steady_clock;
+    double wait_s = 0, busy_s = 0;
+    Clock::time_point mark = Clock::now();
+    auto split = [&](double& into) {
+      const auto now = Clock::now();
+      into += std::chrono::duration<double>(now - mark).count();
+      mark = now;
+    };
     for (;;) {
+      split(busy_s);
       const Command cmd = p.next();
+      split(wait_s);
       read_state(p.state(), wx, wu, wn);
       s.set_wall_state(kInterface, wx, wu, wn);
       if (cmd.stage == PREDICT) {
@@ -345,7 +360,7 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
                     total_force[1] / q, cmd.dt});
         const PhaseTimes pt = s.phase_times();
         diag.row({s.time() * Uref / Lref, double(s.guard_hits()), pt.sort, pt.prepass, pt.rates,
-                  pt.update, pt.loads});
+                  pt.update, pt.loads, wait_s, busy_s});
         if (cmd.write_output) write_fields(s.step(), s.time());
         if (cmd.write_checkpoint) {
           if (s.step() != cmd.step)
