@@ -17,7 +17,7 @@ v() {  # v NAME FIELD_INTERVAL SED_EXPR...
   base $fi > $f; for e in "$@"; do sed -i "$e" $f; done
   local l=$((DEADLINE - 20 - SECONDS)); [ $l -lt 15 ] && { echo "$name: no time left"; return; }
   local t0=$SECONDS; rm -rf /tmp/r_$name
-  OMP_NUM_THREADS=4 timeout -k 5 $l $C/bin/ffsi run $f --out /tmp/r_$name > /tmp/r_$name.log 2>&1
+  OMP_NUM_THREADS=4 timeout -k 5 $l $C/bin/ffsi run $f --out /tmp/r_$name --backend cuda > /tmp/r_$name.log 2>&1
   echo "$name: rc=$? wall=$((SECONDS - t0)) s; $(grep -h 'outside\|done' /tmp/r_$name.log /tmp/r_$name/fluid.log 2>/dev/null | head -2 | tr '\n' ' ')"
   tail -1 /tmp/r_$name/fluid/filament_series.csv
 }
