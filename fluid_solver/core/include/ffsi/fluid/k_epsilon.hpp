@@ -89,6 +89,15 @@ FFSI_INLINE T production_kl(T nu_t, const T (&G)[D][D]) {
   return nu_t * sqrt(T(0.5) * s2) * sqrt(T(0.5) * w2);
 }
 
+// The production the k and eps sources use: Kato-Launder or nu_t S^2 (c.kato_launder), capped
+// at production_limit * eps (0: no cap).
+template <int D, class T>
+FFSI_INLINE T limited_production(const KEpsilonConstants<T>& c, T nu_t, const T (&G)[D][D], T eps) {
+  T pr = c.kato_launder ? production_kl<D>(nu_t, G) : production<D>(nu_t, G);
+  if (c.production_limit > T(0) && pr > c.production_limit * eps) pr = c.production_limit * eps;
+  return pr;
+}
+
 // One explicit step of dk/dt = P + Dk - eps, deps/dt = (eps/k)(c1 P - c2 eps) + De,
 // with the destruction terms taken implicitly (linearised about the old state, as Patankar's
 // source-term treatment). Destruction can then never drive k or eps negative, so positivity

@@ -108,10 +108,7 @@ struct KEpsPrepassFn {
     const Real nt = eddy_viscosity(c, ka, eps[a]);
     nut[a] = nt;
     pt[a] = Real(2) / Real(3) * (ka + nt * div);
-    Real pr = c.kato_launder ? production_kl<D>(nt, G) : production<D>(nt, G);
-    if (c.production_limit > Real(0) && pr > c.production_limit * eps[a])
-      pr = c.production_limit * eps[a];
-    prod[a] = pr;
+    prod[a] = limited_production<D>(c, nt, G, eps[a]);
     nu_w[a] = nw;
     wf_k[a] = fk;
     wf_eps[a] = fe;
@@ -151,10 +148,7 @@ struct KEpsSmoothProdFn {
         });
     for (int i = 0; i < D; ++i)
       for (int j = 0; j < D; ++j) G[i][j] /= shep;
-    Real pr = c.kato_launder ? production_kl<D>(nut[a], G) : production<D>(nut[a], G);
-    if (c.production_limit > Real(0) && pr > c.production_limit * eps[a])
-      pr = c.production_limit * eps[a];
-    prod[a] = pr;
+    prod[a] = limited_production<D>(c, nut[a], G, eps[a]);
   }
 };
 
