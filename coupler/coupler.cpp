@@ -545,6 +545,12 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     send_to(fluid_, fs, step_, COMMIT);
     send_to(fluid_, c, step_, COMMIT);
     send_to(structure_, c, step_, COMMIT);
+    // Said before the last answers arrive: a participant that dies from here on dies in its
+    // final output or shutdown, and the other may already have finished with 0 (the fault
+    // trials tell such a late kill from one mid-run by this line).
+    if (stop)
+      std::fprintf(stderr, "coupler: step %lld: stop ordered (%s); waiting for the last answers\n",
+                   (long long)step_, sc->stop_reason().c_str());
     Expect af{FLUID, Envelope::kDtProposal, step_, COMMIT};
     Expect as{STRUCTURE, Envelope::kDtProposal, step_, COMMIT};
     wait({&af, &as}, false);

@@ -58,13 +58,13 @@ def trial(build, out, ref, victim, k, delay):
     with open(d + ".launcher.log") as f:
         launcher = f.read()
     survivors_ok = all("ffsi run: %s: exit " % s not in launcher for s in runs.EXE if s != victim)
-    # The coupler had ordered and received every step: the victim died in the final checkpoint
-    # or the shutdown, so a survivor may finish with 0 (seen once: the shell) while the coupler
-    # waits for the victim's last answer. Also not a kill mid-run.
+    # The coupler had sent the final COMMIT (its log says "stop ordered"): the victim died in
+    # its final output or shutdown, so the other participant may finish with 0 (seen twice: the
+    # shell) while the coupler waits for the victim's last answer. Also not a kill mid-run.
     coupler_done = False
     if victim != "coupler" and os.path.exists(os.path.join(d, "coupler.log")):
         with open(os.path.join(d, "coupler.log")) as f:
-            coupler_done = "coupling.max_steps reached" in f.read()
+            coupler_done = "stop ordered" in f.read()
     if (runs.manifest(d) or {}).get("step", 0) >= FINAL_STEP or survivors_ok or coupler_done:
         # The kill came after the last step had been ordered (the coupler had sent its final
         # COMMIT, or the victim had answered it): the others finish with 0, the launcher reports
