@@ -155,50 +155,65 @@ void decaying_turbulence_metrics(const Scene2& s, const FluidHost<2>& f, double 
 // Fully developed channel between the lowest and highest wall (half height delta), driven by
 // the body force g: in the steady state the wall shear balances it, u_tau^2 = g delta, which
 // gives u+ and y+ without differentiating the profile. Layers of one spacing from each wall,
-// averaged over both halves.
-void channel_metrics(const Scene2& s, const FluidHost<2>& f, Metrics& m) {
+// averaged over both halves and over the samples of the averaging window.
+void channel_add(const Scene2& s, const FluidHost<2>& f, ChannelProfile& c) {
+  double y0, y1, utop;
+  channel(s, y0, y1, utop);
+  const double delta = 0.5 * (y1 - y0);
+  const int layers = int(std::lround(delta / s.params.dx));
+  if (c.su.empty()) c.su.assign(layers, 0), c.sy.assign(layers, 0), c.cnt.assign(layers, 0);
+  double ub = 0, v2 = 0, n = 0;
+  for (std::size_t i = 0; i < f.x.size(); ++i) {
+    const double y = f.x[i][1] - y0;
+    if (y < 0 || y > 2 * delta) continue;
+    ub += f.u[i][0], v2 += f.u[i][1] * f.u[i][1], n += 1;
+    const double yw = std::min(y, 2 * delta - y);
+    const int l = std::min(layers - 1, int(yw / s.params.dx));
+    c.su[l] += f.u[i][0], c.sy[l] += yw, c.cnt[l] += 1;
+  }
+  c.ub += ub / n;
+  c.v2 += v2 / n;
+  ++c.samples;
+}
+
+void channel_metrics(const Scene2& s, const ChannelProfile& c, Metrics& m,
+                     const std::string& suffix) {
   const auto& P = s.params;
   double y0, y1, utop;
   channel(s, y0, y1, utop);
   const double delta = 0.5 * (y1 - y0), g = P.g[0], nu = P.nu;
   if (!(g > 0) || !(nu > 0)) throw std::runtime_error("channel analysis: needs g_x > 0 and nu > 0");
   const double u_tau = std::sqrt(g * delta);
-  const int layers = int(std::lround(delta / P.dx));
-  std::vector<double> su(layers, 0), sy(layers, 0), cnt(layers, 0);
-  double ub = 0, n = 0;
-  for (std::size_t i = 0; i < f.x.size(); ++i) {
-    const double y = f.x[i][1] - y0;
-    if (y < 0 || y > 2 * delta) continue;
-    ub += f.u[i][0], n += 1;
-    const double yw = std::min(y, 2 * delta - y);
-    const int l = std::min(layers - 1, int(yw / P.dx));
-    su[l] += f.u[i][0], sy[l] += yw, cnt[l] += 1;
-  }
-  ub /= n;
-  const double uc = su[layers - 1] / cnt[layers - 1];
+  const int layers = int(c.su.size());
+  const double ub = c.ub / c.samples;
+  const double uc = c.su[layers - 1] / c.cnt[layers - 1];
   const double re_b = 2 * delta * ub / nu, re_tau = u_tau * delta / nu;
   const double cf = 2 * u_tau * u_tau / (ub * ub);
   const double cf_dean = 0.073 * std::pow(re_b, -0.25);
   const double ucub_dean = 1.28 * std::pow(re_b, -0.0116);
   double dev = 0, used = 0;
   for (int l = 0; l < layers; ++l) {
-    if (cnt[l] == 0) continue;
-    const double yp = sy[l] / cnt[l] * u_tau / nu, up = su[l] / cnt[l] / u_tau;
+    if (c.cnt[l] == 0) continue;
+    const double yp = c.sy[l] / c.cnt[l] * u_tau / nu, up = c.su[l] / c.cnt[l] / u_tau;
     if (!(yp > 30 && yp < 0.3 * re_tau)) continue;
     const double law = std::log(yp) / 0.41 + 5.2;
     dev = std::max(dev, std::abs(up / law - 1));
     ++used;
   }
   if (used == 0) throw std::runtime_error("channel analysis: no layer with 30 < y+ < 0.3 Re_tau");
-  m["loglaw_max_dev"] = dev;
+  m["loglaw_max_dev" + suffix] = dev;
+  m["uc_ub" + suffix] = uc / ub;
+  m["uc_ub_error" + suffix] = std::abs(uc / ub / ucub_dean - 1);
+  m["cf" + suffix] = cf;
+  m["cf_error" + suffix] = std::abs(cf / cf_dean - 1);
+  m["re_b" + suffix] = re_b;
+  // The wall-normal velocity a developed channel does not have: the resolved (numerical) part
+  // of the fluctuations, e.g. an acoustic mode (docs/kepsilon.md).
+  m["rms_v_over_ub" + suffix] = std::sqrt(c.v2 / c.samples) / ub;
+  if (!suffix.empty()) return;
   m["loglaw_points"] = used;
-  m["uc_ub"] = uc / ub;
-  m["uc_ub_error"] = std::abs(uc / ub / ucub_dean - 1);
-  m["cf"] = cf;
-  m["cf_error"] = std::abs(cf / cf_dean - 1);
-  m["re_b"] = re_b;
   m["re_tau"] = re_tau;
-  m["yplus_first"] = (cnt[0] > 0 ? sy[0] / cnt[0] : 0.5 * P.dx) * u_tau / nu;
+  m["yplus_first"] = (c.cnt[0] > 0 ? c.sy[0] / c.cnt[0] : 0.5 * P.dx) * u_tau / nu;
 }
 
 }  // namespace
@@ -222,6 +237,17 @@ AnalysisState analysis_begin(const casefile::LoadedCase& loaded, const Scene2& s
   if (F.analysis() == FS::CYLINDER) {
     st.sample_interval = F.reference_length() / (100 * F.reference_velocity());
     st.next_sample = st.sample_interval;
+  }
+  if (F.analysis() == FS::CHANNEL_KEPSILON) {
+    // A developed channel is statistically steady, not steady: an acoustic mode and particle
+    // noise make one snapshot's U_b and U_c fluctuate by percents (rms v ~ 0.2 U_b at delta/dx
+    // = 20). The metrics are those of the profile averaged over the last third of the run,
+    // sampled every 0.25 delta/U (not a multiple of the mode's period, ~0.1 delta/U at Ma 0.1)
+    // or, in a short run, 40 times over the window.
+    st.sample_interval =
+        std::min(0.25 * F.reference_length() / F.reference_velocity(), s.end_time / 120.0);
+    st.next_sample = s.end_time * 2.0 / 3.0;
+    st.channel_window = true;
   }
   if (F.analysis() == FS::CAVITY) {
     // Ghia's data are the steady state; the WCSPH flow reaches a statistically steady one with
@@ -249,6 +275,10 @@ void analysis_sample(const Scene2& scene, AnalysisState& st, const FluidStepper<
       st.probe_sum2[k] += v * v;
     }
     ++st.probe_samples;
+    return;
+  }
+  if (st.channel_window) {  // CHANNEL_KEPSILON
+    channel_add(scene, s.fluid_host(), st.channel);
     return;
   }
   std::vector<V<2>> f, ap, am;
@@ -388,9 +418,18 @@ Metrics analysis_end(const casefile::LoadedCase& loaded, const Scene2& s, const 
     case FS::DECAYING_TURBULENCE:
       decaying_turbulence_metrics(s, f, time, m);
       break;
-    case FS::CHANNEL_KEPSILON:
-      channel_metrics(s, f, m);
+    case FS::CHANNEL_KEPSILON: {
+      if (st.channel.samples < 10)
+        throw std::runtime_error("channel analysis: " + std::to_string(st.channel.samples) +
+                                 " samples in the averaging window (last third of the run); "
+                                 "end_time too short");
+      channel_metrics(s, st.channel, m, "");
+      m["samples"] = double(st.channel.samples);
+      ChannelProfile last;  // the final snapshot alone, for contrast
+      channel_add(s, f, last);
+      channel_metrics(s, last, m, "_final_state");
       break;
+    }
     default:
       break;
   }

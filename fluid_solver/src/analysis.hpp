@@ -14,6 +14,14 @@ namespace ffsi::fluid {
 
 using Metrics = std::map<std::string, double>;
 
+// CHANNEL_KEPSILON: sums over the averaging window of the layer profile (per layer of one
+// spacing from the nearer wall: u, wall distance, count) and of the bulk velocity and <v^2>.
+struct ChannelProfile {
+  std::vector<double> su, sy, cnt;
+  double ub = 0, v2 = 0;
+  long samples = 0;
+};
+
 // Remembers what an analysis needs from the initial state (sides of a thin wall, energy) and
 // its samples during the run.
 struct AnalysisState {
@@ -37,6 +45,8 @@ struct AnalysisState {
   double lid_speed = 0;
   std::vector<double> probe_sum, probe_sum2;
   long probe_samples = 0;
+  bool channel_window = false;
+  ChannelProfile channel;
   int n0 = 0, n_min = 0, n_max = 0;  // particle count (open boundaries create and delete)
 };
 

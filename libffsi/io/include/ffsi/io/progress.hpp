@@ -25,8 +25,15 @@ class ProgressLine {
         last_(start_) {}
 
   // Called as often as the caller likes (every step): prints only when the interval elapsed.
+  // The first call sets the origin of the rate and the ETA, so a run resumed from a checkpoint
+  // at step N, time T reports its own speed, not N steps in the first seconds.
   void update(long step, double t) {
     const auto now = Clock::now();
+    if (!have_origin_) {
+      have_origin_ = true;
+      step0_ = step, t0_ = t, start_ = now;
+      return;
+    }
     if (std::chrono::duration<double>(now - last_).count() < interval_) return;
     last_ = now;
     print(step, t, now);
@@ -41,8 +48,8 @@ class ProgressLine {
  private:
   void print(long step, double t, Clock::time_point now) {
     const double wall = std::chrono::duration<double>(now - start_).count();
-    const double rate = step / std::max(wall, 1e-9);
-    const double eta = end_time_ > 0 && t > 0 ? wall * (end_time_ - t) / t : 0;
+    const double rate = (step - step0_) / std::max(wall, 1e-9);
+    const double eta = end_time_ > 0 && t > t0_ ? wall * (end_time_ - t) / (t - t0_) : 0;
     std::fprintf(
         stderr, "%s%s t = %.6g / %.6g s  step %ld  %.1f steps/s  wall %.0f s  ETA %.0f s%s",
         tty_ ? "\r" : "", label_.c_str(), t, end_time_, step, rate, wall, eta, tty_ ? "   " : "\n");
@@ -56,6 +63,9 @@ class ProgressLine {
   double interval_;
   Clock::time_point start_, last_;
   bool printed_ = false;
+  bool have_origin_ = false;
+  long step0_ = 0;
+  double t0_ = 0;
 };
 
 }  // namespace ffsi::io
