@@ -190,6 +190,11 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
   P.cfl = F.cfl();
   P.delta = F.delta_sph();
   P.shift_A = F.shifting();
+  P.bulk_alpha = F.acoustic_bulk_viscosity();
+  if (P.bulk_alpha > 0 && !F.has_turbulence())
+    loaded.fail(F, "acoustic_bulk_viscosity",
+                "needs the k-epsilon model (fluid.turbulence): its prepass supplies div u; the "
+                "laminar path has none");
   P.normal_flux = F.normal_flux_correction();
   P.pressure_form =
       F.pressure_form() == casefile::FluidSection::SYMMETRIC         ? PressureForm::kSymmetric

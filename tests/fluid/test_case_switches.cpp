@@ -107,3 +107,21 @@ TEST(CaseSwitches, ApplyGravityFalseTakesGravityOffTheFluidOnly) {
   EXPECT_NE(out.find("g_off_resist.case:"), std::string::npos) << out;
   EXPECT_NE(out.find("fluid.apply_gravity"), std::string::npos) << out;
 }
+
+// acoustic_bulk_viscosity rides on the k-epsilon prepass: a laminar case naming it is refused
+// with file, line and field; with the model it is accepted and recorded in the resolved case.
+TEST(CaseSwitches, AcousticBulkViscosityNeedsTheTurbulenceModel) {
+  std::string out;
+  const std::string laminar = variant("bulk_laminar", "  acoustic_bulk_viscosity: 0.05\n");
+  EXPECT_NE(run(kBin + "/bin/ffsi-fluid " + laminar + " --check", out), 0);
+  EXPECT_NE(out.find("bulk_laminar.case:"), std::string::npos) << out;
+  EXPECT_NE(out.find("acoustic_bulk_viscosity"), std::string::npos) << out;
+  EXPECT_NE(out.find("turbulence"), std::string::npos) << out;
+  const std::string turb = variant("bulk_kepsilon",
+                                   "  acoustic_bulk_viscosity: 0.05\n  turbulence { model: "
+                                   "K_EPSILON k0: 0.005 eps0: 0.0005 }\n");
+  EXPECT_EQ(run(kBin + "/bin/ffsi-fluid " + turb + " --check", out), 0) << out;
+  const std::string negative = variant("bulk_negative", "  acoustic_bulk_viscosity: -1\n");
+  EXPECT_NE(run(kBin + "/bin/ffsi-fluid " + negative + " --check", out), 0);
+  EXPECT_NE(out.find("acoustic_bulk_viscosity"), std::string::npos) << out;
+}

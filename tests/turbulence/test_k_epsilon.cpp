@@ -76,3 +76,32 @@ TEST(KEpsilon, PaperInflowValuesGiveTheStatedViscosityRatio) {
   // paper-notes: k/eps ~ 650 L/U0 for these values.
   EXPECT_NEAR(s.k / s.eps, 647.6, 1.0);
 }
+
+// The three production forms: equal in simple shear; Kato-Launder and the vorticity form give
+// no k from pure compression; only the vorticity form ignores a compression superposed on a
+// shear (the channel's acoustic mode, docs/kepsilon.md).
+TEST(KEpsilon, ProductionFormsInShearAndCompression) {
+  const double nut = 0.01, shear = 0.3, comp = 0.9;
+  const double simple[2][2] = {{0, shear}, {0, 0}};  // du/dy
+  const double pure[2][2] = {{0, 0}, {0, comp}};     // dv/dy
+  const double both[2][2] = {{0, shear}, {0, comp}};
+  const double ps = nut * shear * shear;
+  EXPECT_NEAR(production<2>(nut, simple), ps, 1e-15);
+  EXPECT_NEAR(production_kl<2>(nut, simple), ps, 1e-15);
+  EXPECT_NEAR(production_vorticity<2>(nut, simple), ps, 1e-15);
+  EXPECT_NEAR(production<2>(nut, pure), 2 * nut * comp * comp, 1e-15);
+  EXPECT_EQ(production_kl<2>(nut, pure), 0.0);
+  EXPECT_EQ(production_vorticity<2>(nut, pure), 0.0);
+  // S = sqrt(shear^2 + 2 comp^2), Omega = shear.
+  EXPECT_NEAR(production_kl<2>(nut, both), nut * shear * std::sqrt(shear * shear + 2 * comp * comp),
+              1e-15);
+  EXPECT_NEAR(production_vorticity<2>(nut, both), ps, 1e-15);
+  // limited_production dispatches on the switches and caps at production_limit * eps.
+  KEpsilonConstants<double> c;
+  EXPECT_NEAR(limited_production<2>(c, nut, both, 1.0), ps, 1e-15);
+  c.vorticity_production = false;
+  EXPECT_NEAR(limited_production<2>(c, nut, both, 1.0), production_kl<2>(nut, both), 1e-15);
+  c.kato_launder = false;
+  EXPECT_NEAR(limited_production<2>(c, nut, both, 1.0), production<2>(nut, both), 1e-15);
+  EXPECT_NEAR(limited_production<2>(c, nut, both, 1e-4), c.production_limit * 1e-4, 1e-15);
+}

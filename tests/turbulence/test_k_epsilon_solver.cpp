@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "ffsi/fluid/scene.hpp"
 
@@ -64,4 +65,60 @@ TEST(KEpsilonSolver, UniformTurbulenceAtRestExertsNoForceAndDecaysPerParticle) {
   }
   EXPECT_LT(ref.k, P.ke.k_in);  // it did decay
   EXPECT_EQ(s.k_eps_floor_events(), 0);
+}
+
+namespace {
+// Acoustic energy (kinetic + linear compressive, c^2 rho'^2 / (2 rho0) per volume) of a
+// periodic box after `time` of a standing wave v = U sin(2 pi y), with acoustic_bulk_viscosity
+// alpha; the model is on with negligible k (nu_t ~ 1e-13), no viscosity, no delta-SPH or
+// shifting, so the bulk term is the only dissipation.
+double wave_energy_ratio(Real alpha, double time) {
+  FluidParams<2> P = box_params(true);
+  P.dx = Real(1) / 32, P.h = Real(1.2) * P.dx, P.mass = P.dx * P.dx;
+  P.c = 1, P.B = P.rho0 * P.c * P.c / 7, P.nu = 0, P.delta = 0, P.shift_A = 0;
+  P.ke.k_in = Real(1e-12), P.ke.eps_in = Real(1e-12);
+  P.bulk_alpha = alpha;
+  const Real U = Real(1e-3);
+  auto f = lattice<2>(
+      P.lo, P.hi, P.dx, P.rho0, [](const V<2>&) { return true; },
+      [&](const V<2>& x) {
+        return V<2>{Real(0), U * Real(std::sin(2 * M_PI * double(x[1])))};
+      });
+  FluidSolver<Cpu, 2> s(P);
+  s.set_fluid(f);
+  auto energy = [&] {
+    const auto h = s.fluid_host();
+    double e = 0;
+    for (std::size_t i = 0; i < h.x.size(); ++i) {
+      const double vol = P.mass / h.rho[i], dr = h.rho[i] - P.rho0;
+      e += 0.5 * P.rho0 * vol * double(dot(h.u[i], h.u[i])) +
+           0.5 * P.c * P.c * dr * dr / P.rho0 * vol;
+    }
+    return e;
+  };
+  const double e0 = energy();
+  double t = 0;
+  while (t < time) {
+    const Real dt = std::min(s.estimate_dt(), Real(time - t));
+    s.predict(dt);
+    s.correct(dt);
+    s.commit();
+    t += dt;
+  }
+  return energy() / e0;
+}
+}  // namespace
+
+// The acoustic bulk viscosity zeta = alpha h c damps a sound wave of wavenumber k at the
+// continuum rate: the amplitude as exp(-zeta k^2 t / 2), the energy as exp(-zeta k^2 t).
+TEST(KEpsilonSolver, AcousticBulkViscosityDampsASoundWaveAtTheContinuumRate) {
+  const double time = 3;  // three acoustic periods (c = 1, wavelength 1)
+  const Real alpha = Real(0.133);
+  const double zeta = double(alpha) * 1.2 / 32 * 1.0, k2 = 4 * M_PI * M_PI;
+  const double base = wave_energy_ratio(0, time), damped = wave_energy_ratio(alpha, time);
+  EXPECT_GT(base, 0.99) << "without the term the wave keeps its energy";
+  const double rate = -std::log(damped / base) / time, expected = zeta * k2;
+  std::printf("energy decay rate %.5g (continuum %.5g), undamped energy ratio %.6f\n", rate,
+              expected, base);
+  EXPECT_NEAR(rate / expected, 1.0, 0.1) << "measured " << rate << ", continuum " << expected;
 }

@@ -231,6 +231,33 @@ TEST_F(DriverCli, KnownFailureIsReportedAndOnlyExcusedOnRequest) {
   EXPECT_NE(r.output.find("remove its validation.known_failure"), std::string::npos) << r.output;
 }
 
+// ci_known_failure excuses the CI size only: the full run of the same case is held to its
+// tolerances, and --ci without --allow-known-failure still fails.
+TEST_F(DriverCli, CiKnownFailureExcusesOnlyTheCiSize) {
+  write(src / "cases/validation/fake.case",
+        "name: \"fake\"\nresolution: 40\n" + fluid_block() +
+            "\nvalidation {\n  metric { name: \"err\" tolerance: 0.01 }\n  ci_resolution: 8\n"
+            "  ci_known_failure: \"too short to develop\"\n}\n");
+  const std::string failing = "FAKE_METRICS='{\"metrics\": {\"err\": 0.02}}'";
+  auto r = ffsi_cmd(validate("--ci --allow-known-failure"), failing);
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("KNOWN FAILURE (allowed by --allow-known-failure): too short"),
+            std::string::npos)
+      << r.output;
+  auto s = ffsi::io::read_json_file((out / "summary.json").string());
+  EXPECT_FALSE(s.get("pass").as_bool());
+  r = ffsi_cmd(validate("--ci"), failing);
+  EXPECT_EQ(r.status, 1) << r.output;
+  // The full size is not excused, with or without the flag.
+  r = ffsi_cmd(validate("--allow-known-failure"), failing);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_EQ(r.output.find("KNOWN FAILURE"), std::string::npos) << r.output;
+  r = ffsi_cmd(validate("--ci --allow-known-failure"),
+               "FAKE_METRICS='{\"metrics\": {\"err\": 0}}'");
+  EXPECT_EQ(r.status, 0);
+  EXPECT_NE(r.output.find("remove its validation.ci_known_failure"), std::string::npos) << r.output;
+}
+
 TEST_F(DriverCli, MissingSolverExecutableFails) {
   fs::remove(bin / "ffsi-fluid");
   auto r = ffsi_cmd(validate());

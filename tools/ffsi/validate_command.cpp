@@ -197,7 +197,9 @@ int validate_main(int argc, char** argv) {
   }
   auto results = compare(lc.get().validation(), metrics);
   bool pass = run.error.empty() && all_pass(results);
-  const std::string& known = lc.get().validation().known_failure();
+  const auto& V = lc.get().validation();
+  const std::string& known =
+      ci && V.has_ci_known_failure() ? V.ci_known_failure() : V.known_failure();
   auto sum = summary(run, results, pass);
   if (!known.empty()) sum.set("known_failure", known);
   ffsi::io::write_json_file((fs::path(out) / "summary.json").string(), sum);
@@ -208,7 +210,8 @@ int validate_main(int argc, char** argv) {
               pass ? "PASS" : "FAIL", name.c_str(), backend.c_str(), run.wall_seconds, out.c_str());
   if (!known.empty()) {
     if (pass) {
-      std::printf("note: %s passes now; remove its validation.known_failure\n", name.c_str());
+      std::printf("note: %s passes now; remove its validation.%s\n", name.c_str(),
+                  ci && V.has_ci_known_failure() ? "ci_known_failure" : "known_failure");
     } else if (run.error.empty() && allow_known_failure) {
       // The metrics were produced and compared; only the documented gap is excused.
       std::printf("KNOWN FAILURE (allowed by --allow-known-failure): %s\n", known.c_str());

@@ -37,11 +37,23 @@ struct KEpsilonConstants {
   //   sees u = 0 at the wall across the unresolved log-law slip and overestimated it 1.6x.
   // * bulk_viscosity: the nu_t grad(div u) part of div(nu_t grad u^T) (Eq. 9), missing before:
   //   with p_t's -(2/3) grad(nu_t div u) the compressive modes are damped by (4/3) nu_t, not 1/3.
-  // * wall_shear_first_layer: the log-law wall shear (nu_w) only on the first particle layer
-  //   (y < dx), the wall-adjacent "cell" of a wall function; the layers behind it, whose kernel
-  //   also reaches the wall, keep the laminar wall term instead of taking u_tau^2 a second time.
+  // * wall_shear_first_layer (off since 2026-12-12, fifth session): the log-law wall shear
+  //   (nu_w) only on the first particle layer (y < dx). Off, every particle in the log layer
+  //   whose kernel reaches the wall takes nu_w = u_tau^2 y / |u_t| at its own distance, so its
+  //   share of the wall term is u_tau^2 times its kernel weight and the shares add up to the
+  //   wall shear, as the laminar term's do for a linear profile. On, the layers behind the first
+  //   kept the laminar term and the wall shear fell short: with the acoustic mode damped
+  //   (FluidParams::bulk_alpha) U_b climbed to 1.075 by t = 300 and still rose (delta/dx = 10),
+  //   against 1.001 off. (It was adopted from runs in which the mode's spurious k inflated nu_t.)
+  // * vorticity_production: P = nu_t Omega^2 (the vorticity source term of Menter's SST-V
+  //   variant) instead of Kato-Launder: also nu_t S^2 in simple shear, and blind to the strain
+  //   of a compression superposed on a shear, which Kato-Launder's S still sees. In the channel
+  //   an x-uniform acoustic mode V(y) gives S = sqrt(U'^2 + 2 V'^2): with rms V ~ 0.2 U_b,
+  //   Kato-Launder made ~5x the shear production in the outer half (docs/kepsilon.md).
+  //   Takes precedence over kato_launder.
   bool smooth_production = true;
-  bool wall_shear_first_layer = true;
+  bool wall_shear_first_layer = false;
+  bool vorticity_production = true;
   bool kato_launder = true;
   bool wall_gradient = true;
   bool bulk_viscosity = true;
@@ -89,11 +101,26 @@ FFSI_INLINE T production_kl(T nu_t, const T (&G)[D][D]) {
   return nu_t * sqrt(T(0.5) * s2) * sqrt(T(0.5) * w2);
 }
 
-// The production the k and eps sources use: Kato-Launder or nu_t S^2 (c.kato_launder), capped
-// at production_limit * eps (0: no cap).
+// P = nu_t Omega^2, Omega = sqrt(2 W_ij W_ij): nu_t S^2 in simple shear, zero for any
+// irrotational strain, whatever shear it is superposed on.
+template <int D, class T>
+FFSI_INLINE T production_vorticity(T nu_t, const T (&G)[D][D]) {
+  T w2 = T(0);
+  for (int i = 0; i < D; ++i)
+    for (int j = 0; j < D; ++j) {
+      const T wm = G[i][j] - G[j][i];
+      w2 += wm * wm;
+    }
+  return nu_t * T(0.5) * w2;
+}
+
+// The production the k and eps sources use: vorticity, Kato-Launder or nu_t S^2 (c.kato_launder),
+// capped at production_limit * eps (0: no cap).
 template <int D, class T>
 FFSI_INLINE T limited_production(const KEpsilonConstants<T>& c, T nu_t, const T (&G)[D][D], T eps) {
-  T pr = c.kato_launder ? production_kl<D>(nu_t, G) : production<D>(nu_t, G);
+  T pr = c.vorticity_production ? production_vorticity<D>(nu_t, G)
+         : c.kato_launder       ? production_kl<D>(nu_t, G)
+                                : production<D>(nu_t, G);
   if (c.production_limit > T(0) && pr > c.production_limit * eps) pr = c.production_limit * eps;
   return pr;
 }

@@ -37,6 +37,10 @@ struct FluidParams {
   V g = V::zero();       // body acceleration [m/s^2]
   Real resist = 0;       // beta / rho0 of f = rho g - beta u (beta u0 = rho0 |g|) [1/s]
   Real guard = 0.2;      // minimum wall distance kept by the penetration guard [dx]
+  // Acoustic bulk viscosity zeta = bulk_alpha h c in the momentum equation, zeta grad(div u):
+  // damps compression waves only and vanishes with div u in the incompressible limit (k-eps
+  // path: it shares the bulk term's prepass divergence). 0 = off [1]
+  Real bulk_alpha = 0;
   Real rho_lo = 0.7, rho_hi = 1.3;  // sane density range, in units of rho0 [1]
   // Eq. 5's wall terms (normal flux + quadrature endpoint + Shepard normalisation) in the
   // density rate, pressure gradient and shifting gradient. false: plain fluid sums there (a

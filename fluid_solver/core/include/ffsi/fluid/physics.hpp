@@ -320,7 +320,7 @@ struct RatesFn {
     // k-eps: turbulent part of the viscous term, grad nu_t, diffusion of k and eps.
     V<D> lapt = V<D>::zero(), gnut = V<D>::zero(), gdiv = V<D>::zero();
     Real lk = 0, le = 0, nuta = 0, ka = 0, epsa = 0, diva = 0;
-    const bool bulk = Turb && P.ke.c.bulk_viscosity;
+    const bool bulk = Turb && (P.ke.c.bulk_viscosity || P.bulk_alpha > Real(0));
     if constexpr (Turb) {
       nuta = ke.nut[a], ka = ke.k[a], epsa = ke.eps[a];
       for (int i = 0; i < D; ++i) diva += ke.grad_u[a].g[i][i];
@@ -453,7 +453,8 @@ struct RatesFn {
       for (int i = 0; i < D; ++i)
         for (int j = 0; j < D; ++j) tr[i] += G.g[j][i] * gnut[j];
       ac += lapt + tr;
-      if (bulk) ac += nuta * gdiv;  // nu_t grad(div u), the rest of div(nu_t grad u^T)
+      // nu_t grad(div u), the rest of div(nu_t grad u^T), and the acoustic bulk viscosity.
+      if (bulk) ac += ((P.ke.c.bulk_viscosity ? nuta : Real(0)) + P.bulk_alpha * P.h * P.c) * gdiv;
       ke.dk[a] = lk;
       ke.deps[a] = le;
     }

@@ -336,6 +336,8 @@ Real FluidSolver<Exec, D>::estimate_dt() const {
   const Real umax = std::sqrt(reduce_max(Exec{}, n_, Real(0), detail::Norm2Fn<D>{u_.data()}));
   Real dt = P_.cfl * P_.h / (P_.c + umax);
   if (P_.nu > 0) dt = std::min(dt, Real(0.125) * P_.h * P_.h / P_.nu);
+  if (P_.bulk_alpha > 0)
+    dt = std::min(dt, Real(0.125) * P_.h * P_.h / (P_.bulk_alpha * P_.h * P_.c));
   if (ke_) {  // diffusion of u, k, eps with nu + nu_t (nu + nu_t / sigma <= nu + nu_t)
     const Real nutmax = reduce_max(Exec{}, n_, Real(0), detail::ValueFn{ke_->nut.data()});
     if (P_.nu + nutmax > 0) dt = std::min(dt, Real(0.125) * P_.h * P_.h / (P_.nu + nutmax));
