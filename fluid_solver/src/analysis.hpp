@@ -33,7 +33,8 @@ struct AnalysisState {
   // (0: never) from next_sample on. CYLINDER: reference_length / (100 reference_velocity),
   // ~600 samples per shedding period at St = 0.165, from the start. CAVITY: reference_length /
   // (50 reference_velocity) over the second half of the run (the averaging window). The others
-  // need only the initial and final states.
+  // need only the initial and final states, except CHANNEL_KEPSILON: every 0.25 delta/U over
+  // the last third of the run (its averaging window).
   double sample_interval = 0, next_sample = 0;
   std::vector<double> t, fx, fy;  // force history on the wall set "cylinder" (CYLINDER)
   // Called with each force sample as it is taken (main writes it to RUN/cylinder_loads.csv, so
