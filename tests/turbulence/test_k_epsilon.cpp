@@ -105,3 +105,37 @@ TEST(KEpsilon, ProductionFormsInShearAndCompression) {
   EXPECT_NEAR(limited_production<2>(c, nut, both, 1.0), production<2>(nut, both), 1e-15);
   EXPECT_NEAR(limited_production<2>(c, nut, both, 1e-4), c.production_limit * 1e-4, 1e-15);
 }
+
+// The pair diffusivity of the diffusion operators: for D varying linearly from a to b over a
+// pair's distance r, the steady 1D flux is q = L(a, b) (f_a - f_b) / r with L the logarithmic
+// mean. Checked against a fine quadrature of df/dx = -q / D(x) (the jump across the pair for a
+// unit flux is int_0^r dx / D(x)); the arithmetic mean (the earlier form) misses it by 10 % at
+// the ratio 3 of the first two layers beside a wall (nu_t ~ y at y = dx/2, 3 dx/2).
+TEST(KEpsilon, LogMeanPairDiffusivityIsTheExactFluxOfALinearDiffusivity) {
+  for (double ratio : {1.0, 1.001, 1.02, 3.0, 5.0, 100.0}) {
+    for (float a : {1e-4f, 0.37f}) {
+      const float b = static_cast<float>(a * ratio);
+      double jump = 0;  // int_0^1 dx / (a + (b - a) x), midpoint rule
+      const int n = 200000;
+      for (int i = 0; i < n; ++i) jump += 1.0 / (a + (b - a) * ((i + 0.5) / n)) / n;
+      const double exact = 1.0 / jump;
+      const float L = pair_diffusivity(a, b, true);
+      EXPECT_NEAR(L / exact, 1.0, 2e-6) << a << " " << ratio;
+      EXPECT_EQ(L, pair_diffusivity(b, a, true));  // symmetric: the pair sums stay conservative
+      EXPECT_LE(L, 0.5f * (a + b) * (1 + 1e-6f));
+      EXPECT_GE(L, std::sqrt(a * b) * (1 - 1e-6f));
+    }
+  }
+  EXPECT_EQ(pair_diffusivity(0.25f, 0.25f, true), 0.25f);  // a = b: exactly a
+  EXPECT_EQ(pair_diffusivity(0.0f, 0.0f, true), 0.0f);     // no diffusivity at all: no flux
+  EXPECT_EQ(pair_diffusivity(0.0f, 1.0f, true), 0.0f);     // L(0, b) = 0
+  EXPECT_EQ(pair_diffusivity(1.0f, 3.0f, false), 2.0f);    // the arithmetic form
+  EXPECT_NEAR(pair_diffusivity(1.0, 3.0, false) / pair_diffusivity(1.0, 3.0, true), 1.0986, 1e-4);
+  // Either side of the series switch (z^2 = 1e-4, ratio 1.0202) the value is the quotient's
+  // (series error 4 z^4 / 45 < 1e-9 relative), in double and in float.
+  for (double b : {1.0201, 1.0203}) {
+    const double exact = (b - 1) / std::log(b);
+    EXPECT_NEAR(pair_diffusivity(1.0, b, true) / exact, 1.0, 1e-9) << b;
+    EXPECT_NEAR(pair_diffusivity(1.0f, float(b), true) / exact, 1.0, 1e-6) << b;
+  }
+}

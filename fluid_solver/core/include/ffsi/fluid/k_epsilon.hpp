@@ -51,6 +51,18 @@ struct KEpsilonConstants {
   //   an x-uniform acoustic mode V(y) gives S = sqrt(U'^2 + 2 V'^2): with rms V ~ 0.2 U_b,
   //   Kato-Launder made ~5x the shear production in the outer half (docs/kepsilon.md).
   //   Takes precedence over kato_launder.
+  // * log_mean_diffusivity (sixth session): the pair diffusivity of the SPH diffusion operators
+  //   (momentum nu + nu_t, k nu + nu_t/sigma_k, eps nu + nu_t/sigma_eps) is the logarithmic
+  //   mean of the two particles' values (pair_diffusivity) instead of the arithmetic one. For a
+  //   diffusivity varying linearly between them, as nu_t = kappa u_tau y does in the log layer,
+  //   it is the exact two-point flux; the arithmetic mean overstates it there (by 10 % between
+  //   the first two layers, y = dx/2 and 3 dx/2) and left u+ of the second layer 6 % below the
+  //   log law. Off: the arithmetic mean (Shao & Gotoh's nu_a + nu_b form) of before.
+  // * log_zone_own_gradient (sixth session): smooth_production skips the particles of the
+  //   log-law wall zone, whose production gradient is the log law's (wall_gradient) at their
+  //   own distance; the Shepard average of 1/y over the kernel overstated it there.
+  bool log_mean_diffusivity = true;
+  bool log_zone_own_gradient = true;
   bool smooth_production = true;
   bool wall_shear_first_layer = false;
   bool vorticity_production = true;
@@ -74,6 +86,25 @@ struct KEpsilonParams {
 template <class T>
 FFSI_INLINE T eddy_viscosity(const KEpsilonConstants<T>& c, T k, T eps) {
   return eps > c.eps_floor ? c.c_mu * k * k / eps : T(0);
+}
+
+// The diffusivity of a particle pair in the SPH diffusion operator sum_b 2 D_ab (f_a - f_b) ...:
+// the logarithmic mean L(a, b) = (a - b) / ln(a / b) (or (a + b)/2 with log_mean = false). In
+// 1D, steady diffusion between two points with a diffusivity varying linearly from a to b
+// carries the flux L(a, b) (f_a - f_b) / r exactly (integrate df/dx = -q / D(x)); the arithmetic
+// mean is exact only for a constant D and overstates the flux wherever D varies steeply (next to
+// a wall D ~ y). L lies between the geometric and the arithmetic mean, equals a for a = b and is
+// symmetric, so the pair sums stay conservative; L(0, b) = 0.
+template <class T>
+FFSI_INLINE T pair_diffusivity(T a, T b, bool log_mean) {
+  const T s = a + b;
+  if (!log_mean || !(s > T(0))) return T(0.5) * s;
+  const T z = (a - b) / s;
+  // Near a = b the quotient loses digits: L = (s/2)(1 - z^2/3 - 4 z^4/45 - ...), z = (a-b)/(a+b).
+  if (z * z < T(1e-4)) return T(0.5) * s * (T(1) - z * z / T(3));
+  // Ordered, so that L(a, b) and L(b, a) are the same bits (a / b and b / a round apart).
+  const T lo = a < b ? a : b, hi = a < b ? b : a;
+  return (hi - lo) / log(hi / lo);
 }
 
 // Production per unit mass, P = nu_t (du_i/dx_j)(du_i/dx_j + du_j/dx_i), from the velocity

@@ -129,10 +129,16 @@ struct KEpsSmoothProdFn {
   const Real* eps;
   const Grad<D>* grad_u;
   const Real* nut;
+  const Real* nu_w;
   Real* prod;
   FFSI_INLINE void operator()(int a) const {
     const auto K = P.kernel();
     const auto& c = P.ke.c;
+    // In the log-law wall zone (nu_w != nu: KEpsPrepassFn found a no-slip wall within the
+    // support and the particle above y+ = 11.2) the prepass's production already uses the log
+    // law's du_t/dn = u_tau/(kappa y) at the particle's own distance: averaging it with the
+    // neighbours' 1/y values (convex in y) would overstate it next to the wall.
+    if (c.log_zone_own_gradient && c.wall_gradient && nu_w[a] != P.nu) return;
     const V<D> xa = f.x[a];
     const int thin_a = has_thin ? f.near_thin[a] : -1;
     Real G[D][D] = {};

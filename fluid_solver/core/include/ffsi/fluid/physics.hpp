@@ -347,20 +347,29 @@ struct RatesFn {
           lap += (Real(2) * vb * gf) * uab;
           gc += vb * gw;
           if constexpr (Turb) {
-            // Morris operator with the pair viscosity nu_a + nu_b: the SPH form of
-            // div(nu grad f) for a variable nu (Shao & Gotoh 2006), for u (nu_t) and for k and
-            // eps (nu + nu_t / sigma), so all three diffusions are the same operator.
+            // Morris operator with a pair diffusivity D_ab: the SPH form of div(D grad f) for
+            // a variable D (Shao & Gotoh 2006), for u (D = nu + nu_t, of which lap above holds
+            // nu) and for k and eps (nu + nu_t / sigma), so all three diffusions are the same
+            // operator. D_ab is the logarithmic mean of D_a and D_b (pair_diffusivity: exact for
+            // a linear D, as nu_t in the log layer), or the arithmetic one.
+            const auto& c = P.ke.c;
             const Real nutb = ke.nut[b], ab = vb * gf;
-            lapt += (ab * (nuta + nutb)) * uab;
+            const bool lm = c.log_mean_diffusivity;
+            const Real du_ab = pair_diffusivity(P.nu + nuta, P.nu + nutb, lm);
+            const Real dk_ab = c.sigma_k == Real(1) ? du_ab
+                                                    : pair_diffusivity(P.nu + nuta / c.sigma_k,
+                                                                       P.nu + nutb / c.sigma_k, lm);
+            const Real de_ab =
+                pair_diffusivity(P.nu + nuta / c.sigma_eps, P.nu + nutb / c.sigma_eps, lm);
+            lapt += (ab * Real(2) * (du_ab - P.nu)) * uab;
             gnut += ((nutb - nuta) * vb) * gw;
             if (bulk) {
               Real divb = 0;
               for (int i = 0; i < D; ++i) divb += ke.grad_u[b].g[i][i];
               gdiv += ((divb - diva) * vb) * gw;
             }
-            const auto& c = P.ke.c;
-            lk += ab * (Real(2) * P.nu + (nuta + nutb) / c.sigma_k) * (ka - ke.k[b]);
-            le += ab * (Real(2) * P.nu + (nuta + nutb) / c.sigma_eps) * (epsa - ke.eps[b]);
+            lk += ab * (Real(2) * dk_ab) * (ka - ke.k[b]);
+            le += ab * (Real(2) * de_ab) * (epsa - ke.eps[b]);
           }
           if (use_delta) {
             // psi_ab = 2 (rho_b - rho_a) x_ba / r^2 - (grad rho_a + grad rho_b)

@@ -267,9 +267,10 @@ void FluidSolver<Exec, D>::rates(double t) {
                                   k.grad_u.data(), k.nut.data(), k.pt.data(), k.prod.data(),
                                   k.nu_w.data(), k.wf_k.data(), k.wf_eps.data()});
     if (P_.ke.c.smooth_production)
-      parallel_for(Exec{}, n_,
-                   KEpsSmoothProdFn<D>{P_, grid_, fview(), wview(), has_thin_, k.eps.data(),
-                                       k.grad_u.data(), k.nut.data(), k.prod.data()});
+      parallel_for(
+          Exec{}, n_,
+          KEpsSmoothProdFn<D>{P_, grid_, fview(), wview(), has_thin_, k.eps.data(), k.grad_u.data(),
+                              k.nut.data(), k.nu_w.data(), k.prod.data()});
   }
   times.prepass += lap(t0);
   // The branch is hoisted out of the particle loop: the laminar case runs RatesFn<D, false>,
