@@ -122,3 +122,68 @@ TEST(KEpsilonSolver, AcousticBulkViscosityDampsASoundWaveAtTheContinuumRate) {
               expected, base);
   EXPECT_NEAR(rate / expected, 1.0, 0.1) << "measured " << rate << ", continuum " << expected;
 }
+
+namespace {
+// Channel walls at y = 0 and 2 (dx = 0.05, h = 1.2 dx, nu = 1e-4: Re_tau 554 as
+// channel_kepsilon), the fluid given the exact log-law profile and uniform k, eps near
+// log-layer equilibrium. Returns, per particle in the wall zone (y_w < 3h), the production of
+// the last stage over the log law's nu_t (u_tau / (kappa y))^2 at that particle, with u_tau
+// from its own speed and distance; the first layer excluded or not.
+std::vector<std::pair<double, double>> wall_zone_production(bool own_gradient) {
+  FluidParams<2> P = box_params(true);
+  P.dx = Real(0.05), P.h = Real(1.2) * P.dx, P.mass = P.dx * P.dx;
+  P.c = 12, P.B = P.rho0 * P.c * P.c / 7, P.nu = Real(1e-4);
+  P.periodic[1] = false;
+  P.lo[1] = Real(-0.5), P.hi[0] = Real(1.2), P.hi[1] = Real(2.5);
+  P.ke.k_in = Real(0.0102), P.ke.eps_in = Real(0.0055);  // nu_t = 1.7e-3, P ~ eps in layer 2
+  P.ke.c.log_zone_own_gradient = own_gradient;
+  const Real ut = Real(0.0554);
+  V<2> lo = V<2>::zero(), hi;
+  hi[0] = Real(1.2), hi[1] = Real(2);
+  auto f = lattice<2>(
+      lo, hi, P.dx, P.rho0, [](const V<2>&) { return true; },
+      [&](const V<2>& x) {
+        const Real yw = std::min(x[1], Real(2) - x[1]);
+        return V<2>{ut / Real(0.41) * std::log(Real(9.8) * yw * ut / P.nu), Real(0)};
+      });
+  FluidSolver<Cpu, 2> s(P);
+  s.set_fluid(f);
+  V<2> a = V<2>::zero(), b = V<2>::zero();
+  b[0] = Real(1.2);
+  s.add_wall_set(wall_segment("bottom", a, b, P.dx, Real(1), V<2>::zero(), true, false));
+  a[1] = b[1] = Real(2);
+  s.add_wall_set(wall_segment("top", a, b, P.dx, Real(-1), V<2>::zero(), true, false));
+  s.predict(0);
+  const auto h = s.fluid_host();
+  const auto prod = s.production_host();
+  const auto nut = s.eddy_viscosity_host();
+  std::vector<std::pair<double, double>> out;  // (y_w, P / P_law)
+  for (std::size_t i = 0; i < h.x.size(); ++i) {
+    const Real yw = std::min(h.x[i][1], Real(2) - h.x[i][1]);
+    if (yw >= 3 * P.h) continue;
+    const auto wf = wall_friction_velocity(P.ke.c, h.u[i][0], yw, P.nu);
+    const double g = wf.u_tau / (P.ke.c.kappa * yw);
+    out.push_back({yw, prod[i] / (nut[i] * g * g)});
+  }
+  return out;
+}
+}  // namespace
+
+// In the log-law wall zone the production is the log law's, nu_t (u_tau/(kappa y))^2, at each
+// particle's own distance (log_zone_own_gradient); the Shepard-smoothed gradient averaged the
+// convex 1/y over the kernel and overstated it ~1.9x in the second layer (channel study,
+// docs/kepsilon.md, sixth session), which the switched-off run must show.
+TEST(KEpsilonSolver, WallZoneProductionIsTheLogLawsAtEachParticle) {
+  double worst = 0;
+  for (const auto& [yw, r] : wall_zone_production(true)) worst = std::max(worst, std::abs(r - 1));
+  EXPECT_LT(worst, 0.01);
+  double second = 0;
+  int n = 0;
+  for (const auto& [yw, r] : wall_zone_production(false))
+    if (yw > 0.05 && yw < 0.1) second += r, ++n;
+  ASSERT_GT(n, 0);
+  std::printf(
+      "wall zone: max |P/P_law - 1| %.3g own gradient; second layer P/P_law %.3f smoothed\n", worst,
+      second / n);
+  EXPECT_GT(second / n, 1.3);  // smoothed: the overstatement the switch removes
+}

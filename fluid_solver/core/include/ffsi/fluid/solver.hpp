@@ -95,6 +95,8 @@ class FluidSolver {
   std::vector<Real> density_rate_host() const { return drho_.to_host(); }
   // Eddy viscosity nu_t of the last stage (cell-sorted); empty on the laminar path.
   std::vector<Real> eddy_viscosity_host() const;
+  // Production P of k of the last stage (cell-sorted); empty on the laminar path.
+  std::vector<Real> production_host() const;
   bool k_epsilon() const { return ke_ != nullptr; }
   // Source steps whose k or eps had to be held at the floor (diffusion-driven; 0 expected).
   long k_eps_floor_events() const { return ke_floor_events_; }

@@ -114,6 +114,11 @@ std::vector<Real> FluidSolver<Exec, D>::eddy_viscosity_host() const {
 }
 
 template <class Exec, int D>
+std::vector<Real> FluidSolver<Exec, D>::production_host() const {
+  return ke_ ? ke_->prod.to_host() : std::vector<Real>{};
+}
+
+template <class Exec, int D>
 FluidState<D> FluidSolver<Exec, D>::state() const {
   return {fluid_host(), grad_rho_.to_host(), time_, step_, guard_hits_, amax_, last_dt_};
 }
