@@ -56,8 +56,9 @@ struct KEpsilonConstants {
   //   mean of the two particles' values (pair_diffusivity) instead of the arithmetic one. For a
   //   diffusivity varying linearly between them, as nu_t = kappa u_tau y does in the log layer,
   //   it is the exact two-point flux; the arithmetic mean overstates it there (by 10 % between
-  //   the first two layers, y = dx/2 and 3 dx/2) and left u+ of the second layer 6 % below the
-  //   log law. Off: the arithmetic mean (Shao & Gotoh's nu_a + nu_b form) of before.
+  //   the first two layers, y = dx/2 and 3 dx/2). Measured in channel_kepsilon: neutral (the
+  //   log-law deficit was the smoothed production's); costs 4.5 % of a k-eps step. Off: the
+  //   arithmetic mean (Shao & Gotoh's nu_a + nu_b form) of before.
   // * log_zone_own_gradient (sixth session): smooth_production skips the particles of the
   //   log-law wall zone, whose production gradient is the log law's (wall_gradient) at their
   //   own distance; the Shepard average of 1/y over the kernel overstated it there.
