@@ -12,6 +12,7 @@
 #include <map>
 #include <vector>
 
+#include "channel_scene.hpp"
 #include "ffsi/core/backend_cuda.cuh"
 #include "ffsi/fluid/scene.hpp"
 
@@ -38,23 +39,9 @@ FluidParams<2> channel_params() {
 template <class Exec>
 std::vector<FluidHost<2>> run_channel(const std::vector<int>& at, Real dt) {
   const auto P = channel_params();
-  V<2> lo = V<2>::zero(), hi;
-  hi[0] = Real(1.2), hi[1] = Real(2);
-  auto f = lattice<2>(
-      lo, hi, P.dx, P.rho0, [](const V<2>&) { return true; },
-      [](const V<2>& x) {
-        const Real yw = std::min(x[1], Real(2) - x[1]);
-        V<2> u = V<2>::zero();
-        u[0] = Real(0.0554) * (std::log(Real(9.8) * yw * Real(554)) / Real(0.41));
-        return u;
-      });
   FluidSolver<Exec, 2> s(P);
-  s.set_fluid(f);
-  V<2> a = V<2>::zero(), b = V<2>::zero();
-  b[0] = Real(1.2);
-  s.add_wall_set(wall_segment("bottom", a, b, P.dx, Real(1), V<2>::zero(), true, false));
-  a[1] = b[1] = Real(2);
-  s.add_wall_set(wall_segment("top", a, b, P.dx, Real(-1), V<2>::zero(), true, false));
+  s.set_fluid(channel::log_law_fluid(P, Real(0.0554)));
+  channel::add_walls(s, P.dx);
   std::vector<FluidHost<2>> out;
   int done = 0;
   for (int k : at) {

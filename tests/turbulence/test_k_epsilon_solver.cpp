@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "channel_scene.hpp"
 #include "ffsi/fluid/scene.hpp"
 
 using namespace ffsi;
@@ -138,21 +139,9 @@ std::vector<std::pair<double, double>> wall_zone_production(bool own_gradient) {
   P.ke.k_in = Real(0.0102), P.ke.eps_in = Real(0.0055);  // nu_t = 1.7e-3, P ~ eps in layer 2
   P.ke.c.log_zone_own_gradient = own_gradient;
   const Real ut = Real(0.0554);
-  V<2> lo = V<2>::zero(), hi;
-  hi[0] = Real(1.2), hi[1] = Real(2);
-  auto f = lattice<2>(
-      lo, hi, P.dx, P.rho0, [](const V<2>&) { return true; },
-      [&](const V<2>& x) {
-        const Real yw = std::min(x[1], Real(2) - x[1]);
-        return V<2>{ut / Real(0.41) * std::log(Real(9.8) * yw * ut / P.nu), Real(0)};
-      });
   FluidSolver<Cpu, 2> s(P);
-  s.set_fluid(f);
-  V<2> a = V<2>::zero(), b = V<2>::zero();
-  b[0] = Real(1.2);
-  s.add_wall_set(wall_segment("bottom", a, b, P.dx, Real(1), V<2>::zero(), true, false));
-  a[1] = b[1] = Real(2);
-  s.add_wall_set(wall_segment("top", a, b, P.dx, Real(-1), V<2>::zero(), true, false));
+  s.set_fluid(channel::log_law_fluid(P, ut));
+  channel::add_walls(s, P.dx);
   s.predict(0);
   const auto h = s.fluid_host();
   const auto prod = s.production_host();
