@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ffsi/core/backend_cuda.cuh"
+#include "snapshots.hpp"
 #include "tgv_common.hpp"
 
 using namespace ffsi;
@@ -32,22 +33,11 @@ std::vector<FluidHost<2>> run_tgv(const std::vector<int>& at, Real dt, bool seed
   if (seed_ulp) f.u[97][0] = std::nextafter(f.u[97][0], Real(10));
   FluidSolver<Exec, 2> s(P);
   s.set_fluid(f);
-  std::vector<FluidHost<2>> out;
-  int done = 0;
-  for (int k : at) {
-    for (; done < k; ++done) {
-      s.predict(dt);
-      s.correct(dt);
-      s.commit();
-    }
-    out.push_back(s.fluid_host());
-  }
-  return out;
+  return compare::snapshots(s, at, dt);
 }
 
 double max_du(const FluidHost<2>& a, const FluidHost<2>& b) {
-  std::map<std::uint32_t, std::size_t> where;
-  for (std::size_t i = 0; i < b.id.size(); ++i) where[b.id[i]] = i;
+  const auto where = compare::index_by_id(b);
   double du = 0;
   for (std::size_t i = 0; i < a.id.size(); ++i)
     du = std::max<double>(du, norm(a.u[i] - b.u[where.at(a.id[i])]));

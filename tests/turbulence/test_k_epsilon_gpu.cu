@@ -12,6 +12,7 @@
 #include <map>
 #include <vector>
 
+#include "../fluid/snapshots.hpp"
 #include "channel_scene.hpp"
 #include "ffsi/core/backend_cuda.cuh"
 #include "ffsi/fluid/scene.hpp"
@@ -42,25 +43,14 @@ std::vector<FluidHost<2>> run_channel(const std::vector<int>& at, Real dt) {
   FluidSolver<Exec, 2> s(P);
   s.set_fluid(channel::log_law_fluid(P, Real(0.0554)));
   channel::add_walls(s, P.dx);
-  std::vector<FluidHost<2>> out;
-  int done = 0;
-  for (int k : at) {
-    for (; done < k; ++done) {
-      s.predict(dt);
-      s.correct(dt);
-      s.commit();
-    }
-    out.push_back(s.fluid_host());
-  }
-  return out;
+  return compare::snapshots(s, at, dt);
 }
 
 struct Diff {
   double du = 0, dk = 0, deps = 0;  // max |du|, max relative |dk|, |deps|
 };
 Diff diff(const FluidHost<2>& a, const FluidHost<2>& b) {
-  std::map<std::uint32_t, std::size_t> where;
-  for (std::size_t i = 0; i < b.id.size(); ++i) where[b.id[i]] = i;
+  const auto where = compare::index_by_id(b);
   Diff d;
   for (std::size_t i = 0; i < a.id.size(); ++i) {
     const std::size_t j = where.at(a.id[i]);
