@@ -6,6 +6,9 @@ add_executable(ffsi-standin-structure standins/fake_structure.cpp)
 target_link_libraries(ffsi-standin-structure PRIVATE ffsi_participant ffsi_case)
 
 ffsi_add_gtest(test_coupling_messages LABEL unit SOURCES test_messages.cpp LIBS ffsi_participant)
+# issue 18 item 6: the interface accelerators on a linear interface map with a known fixed point.
+ffsi_add_gtest(test_coupling_acceleration LABEL unit SOURCES test_acceleration.cpp
+               LIBS ffsi_participant)
 ffsi_add_gtest(test_coupling_processes LABEL coupled TIMEOUT 120 SOURCES test_processes.cpp
                LIBS ffsi_participant)
 add_dependencies(test_coupling_processes ffsi-coupler ffsi-run ffsi-standin-fluid ffsi-standin-structure
