@@ -119,6 +119,13 @@ void Coupler::handshake(const std::string& identity, const Envelope& e, const st
   else if (!key_fits)
     why = std::string("CURVE key of the ") + (user.empty() ? "unknown peer" : user) +
           " cannot join as " + role_name(h.role());
+  else if (s.has_iterations() &&
+           std::find(h.capabilities().begin(), h.capabilities().end(),
+                     std::string(kImplicitCapability)) == h.capabilities().end())
+    why = std::string(
+              "the case couples implicitly (coupling.iterations) and this participant "
+              "does not announce the capability '") +
+          kImplicitCapability + "' (it cannot repeat its corrector)";
   Envelope r;
   auto* rep = r.mutable_handshake_reply();
   rep->set_accepted(why.empty());
@@ -126,6 +133,7 @@ void Coupler::handshake(const std::string& identity, const Envelope& e, const st
   rep->set_heartbeat_interval(s.heartbeat_interval());
   rep->set_heartbeat_timeout(s.heartbeat_timeout());
   rep->set_load_kind(load_kind_of(s));
+  rep->set_implicit_coupling(why.empty() && s.has_iterations());
   stamper_.stamp(r, 0, SETUP);
   // A refused peer may not share our run id; answer in its own so that it can read the reason.
   if (!why.empty()) r.set_run_id(e.run_id());

@@ -8,11 +8,13 @@
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <sstream>
 
 #include "ffsi/coupling/config.hpp"
 #include "ffsi/coupling/poll.hpp"
 #include "ffsi/io/atomic_file.hpp"
 #include "ffsi/io/checkpoint.hpp"
+#include "interface_vector.hpp"
 
 namespace ffsi::coupling {
 
@@ -263,6 +265,80 @@ void Coupler::restore(double& t, double& next_write) {
                (long long)step_, t);
 }
 
+InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
+                                          const InterfaceState& predicted, double t, double dt) {
+  const auto& it = o_.section.iterations();
+  const int dim = int(dimension_);
+  const std::vector<double> z_committed = interface_vector(committed_, dt);
+  InterfaceState trial = extrapolated_end(committed_, predicted, t + dt, dim);
+  std::vector<double> history;
+  accelerator_->begin_step();
+  for (int k = 0;; ++k) {
+    // The fluid: its corrector with the wall midway to the trial end state, then its loads at
+    // the end of the step with the wall at the trial state.
+    Envelope mid, end;
+    *mid.mutable_interface_state() = midpoint(committed_, trial, t + 0.5 * dt, dim);
+    *end.mutable_interface_state() = trial;
+    c.mutable_step_control()->set_iteration(uint32_t(k));
+    send_to(fluid_, mid, step_, CORRECT);
+    send_to(fluid_, end, step_, CORRECT);
+    send_to(fluid_, c, step_, CORRECT);
+    Expect l{FLUID, Envelope::kInterfaceLoads, step_, CORRECT};
+    wait({&l}, false);
+    // The structure: from t^n again, under the trapezoidal mean of the loads at t^n and t^{n+1}.
+    Envelope fl;
+    *fl.mutable_interface_loads() = trapezoidal_loads(loads_at_start, l.got.interface_loads());
+    send_to(structure_, fl, step_, CORRECT);
+    send_to(structure_, c, step_, CORRECT);
+    Expect x{STRUCTURE, Envelope::kInterfaceState, step_, CORRECT};
+    wait({&x}, false);
+    InterfaceState out = std::move(*x.got.mutable_interface_state());
+    const std::vector<double> z_in = interface_vector(trial, dt), z_out = interface_vector(out, dt);
+    const double r = distance(z_out, z_in), scale = distance(z_out, z_committed);
+    residual_ = r == 0 ? 0 : (scale > 0 ? r / scale : std::numeric_limits<double>::infinity());
+    history.push_back(residual_);
+    iterations_ = k + 1;
+    const bool converged = residual_ <= it.tolerance();
+    if (converged || iterations_ >= it.max_iterations()) {
+      iterations_total_ += iterations_;
+      iterations_max_ = std::max(iterations_max_, iterations_);
+      if (converged) {
+        // The converged pair is one more secant of this step's map: filed for the next steps.
+        (void)accelerator_->next(z_in, z_out);
+        accelerator_->end_step();
+        return out;
+      }
+      std::ostringstream h;
+      for (std::size_t i = 0; i < history.size(); ++i) h << (i ? ", " : "") << history[i];
+      const std::string what = "step " + std::to_string(step_) + " (t = " + std::to_string(t) +
+                               "): the coupling iterations did not converge in " +
+                               std::to_string(iterations_) + " correctors (residual " +
+                               std::to_string(residual_) + " > coupling.iterations.tolerance " +
+                               std::to_string(it.tolerance()) + "; history " + h.str() + ")";
+      if (it.on_non_convergence() == casefile::CouplingSection::Iterations::ACCEPT) {
+        // The step's columns describe a map the accelerator failed on: not kept for reuse.
+        std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n", what.c_str());
+        return out;
+      }
+      abort(what, COUPLER);
+    }
+    trial = state_of(accelerator_->next(z_in, z_out), dt, out, t + dt, dim);
+  }
+}
+
+void Coupler::restore_accelerator() {
+  const std::string path = io::checkpoint_path(o_.checkpoint_dir, "coupler", o_.restart_step);
+  try {
+    io::CheckpointReader r(path);
+    std::vector<double> a;
+    r.get("accelerator", a);
+    accelerator_->restore(a);
+  } catch (const std::exception& e) {
+    throw CouplingError(std::string("coupler: cannot restart the coupling iterations: ") +
+                        e.what());
+  }
+}
+
 void Coupler::write_checkpoint(double t, double next_write, double dt_f, double dt_s) {
   const std::string path = io::checkpoint_path(o_.checkpoint_dir, "coupler", step_);
   try {
@@ -271,6 +347,9 @@ void Coupler::write_checkpoint(double t, double next_write, double dt_f, double 
     w.attribute("next_write", next_write);
     w.attribute("dt_fluid", dt_f);
     w.attribute("dt_structure", dt_s);
+    // The accelerator's history from earlier steps (IQN-ILS columns, Aitken's factor) shapes the
+    // next steps: without it a restart would not be bit-identical.
+    if (accelerator_) w.put("accelerator", accelerator_->state());
     w.commit();
     // Both peers acknowledged this COMMIT after writing theirs: the step is complete.
     io::CheckpointManifest m{o_.run_id, o_.case_hash, step_, t, {}};
@@ -317,6 +396,22 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
   }
   wait({&fdt}, true);
   double dt_f = fdt.got.dt_proposal().dt(), dt_s = sdt.got.dt_proposal().dt();
+  committed_ = st0.got.interface_state();
+  if (s.has_iterations()) {
+    const auto& it = s.iterations();
+    AccelerationSettings a;
+    a.kind = it.acceleration() == casefile::CouplingSection::Iterations::CONSTANT
+                 ? AccelerationKind::kConstant
+             : it.acceleration() == casefile::CouplingSection::Iterations::AITKEN
+                 ? AccelerationKind::kAitken
+                 : AccelerationKind::kIqnIls;
+    a.relaxation = it.relaxation();
+    a.reuse_steps = it.reuse_steps();
+    a.filter = it.filter();
+    accelerator_ = std::make_unique<Accelerator>(
+        a, std::size_t(committed_.position_size() + committed_.velocity_size()));
+    if (restarting) restore_accelerator();
+  }
   if (restarting && st0.got.interface_state().time() != t)
     abort("structure resumed at t=" + std::to_string(st0.got.interface_state().time()) +
               ", the coupler's checkpoint is at t=" + std::to_string(t),
@@ -330,7 +425,8 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
 
   std::ofstream csv;
   if (!o_.out_dir.empty()) {
-    const std::string path = o_.out_dir + "/coupling_steps.csv", header = "step,time,dt,wall_us\n";
+    const std::string path = o_.out_dir + "/coupling_steps.csv",
+                      header = "step,time,dt,wall_us,iterations,residual\n";
     if (restarting) {
       resume_csv(path, header, step_);
       csv.open(path, std::ios::app);
@@ -379,16 +475,23 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
 
     stage_ = CORRECT;
     Envelope fs;
-    *fs.mutable_interface_state() = std::move(*xh.got.mutable_interface_state());
-    send_to(fluid_, fs, step_, CORRECT);
-    send_to(fluid_, c, step_, CORRECT);
-    Expect l1{FLUID, Envelope::kInterfaceLoads, step_, CORRECT};
-    wait({&l1}, false);
-    *fl.mutable_interface_loads() = std::move(*l1.got.mutable_interface_loads());
-    send_to(structure_, fl, step_, CORRECT);
-    send_to(structure_, c, step_, CORRECT);
-    Expect x1{STRUCTURE, Envelope::kInterfaceState, step_, CORRECT};
-    wait({&x1}, false);
+    InterfaceState end_state;
+    if (accelerator_) {
+      end_state = iterate_corrector(c, fl.interface_loads(), xh.got.interface_state(), t, dt);
+      sc->set_iteration(0);  // the COMMIT's order is not an iteration
+    } else {
+      *fs.mutable_interface_state() = std::move(*xh.got.mutable_interface_state());
+      send_to(fluid_, fs, step_, CORRECT);
+      send_to(fluid_, c, step_, CORRECT);
+      Expect l1{FLUID, Envelope::kInterfaceLoads, step_, CORRECT};
+      wait({&l1}, false);
+      *fl.mutable_interface_loads() = std::move(*l1.got.mutable_interface_loads());
+      send_to(structure_, fl, step_, CORRECT);
+      send_to(structure_, c, step_, CORRECT);
+      Expect x1{STRUCTURE, Envelope::kInterfaceState, step_, CORRECT};
+      wait({&x1}, false);
+      end_state = std::move(*x1.got.mutable_interface_state());
+    }
 
     stage_ = COMMIT;
     double t1 = t + dt;
@@ -411,7 +514,8 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
       sc->set_stop_reason(end              ? "end time reached"
                           : stop_requested ? "stopped by signal"
                                            : "coupling.max_steps reached");
-    *fs.mutable_interface_state() = std::move(*x1.got.mutable_interface_state());
+    if (accelerator_) committed_ = end_state;
+    *fs.mutable_interface_state() = std::move(end_state);
     send_to(fluid_, fs, step_, COMMIT);
     send_to(fluid_, c, step_, COMMIT);
     send_to(structure_, c, step_, COMMIT);
@@ -428,11 +532,19 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     dt_s = as.got.dt_proposal().dt();
     double us = std::chrono::duration<double, std::micro>(Clock::now() - t0).count();
     t = t1;
-    if (csv) csv << step_ << ',' << t << ',' << dt << ',' << us << '\n' << std::flush;
+    if (csv)
+      csv << step_ << ',' << t << ',' << dt << ',' << us << ',' << iterations_ << ',' << residual_
+          << '\n'
+          << std::flush;
     if (checkpoint) write_checkpoint(t, next_write, dt_f, dt_s);
     std::printf("progress step=%lld t=%.9g dt=%.6g\n", (long long)step_, t, dt);
     std::fflush(stdout);
     if (stop) {
+      if (accelerator_) {
+        const long long steps = step_ - (restarting ? o_.restart_step : 0);
+        std::fprintf(stderr, "coupler: correctors per step: mean %.3f, max %d (%lld steps)\n",
+                     double(iterations_total_) / double(steps), iterations_max_, steps);
+      }
       std::fprintf(stderr, "coupler: stopped at step %lld, t=%.9g: %s\n", (long long)step_, t,
                    sc->stop_reason().c_str());
       return;

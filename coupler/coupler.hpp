@@ -5,12 +5,14 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
 #include <zmq.hpp>
 
 #include "ffsi/case.pb.h"
+#include "ffsi/coupling/acceleration.hpp"
 #include "ffsi/coupling/messages.hpp"
 #include "ffsi/coupling/security.hpp"
 
@@ -87,7 +89,14 @@ class Coupler {
   void tell_late_joiners(const std::string& reason);
   LoadKind load_kind() const;
   // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
+  // Implicit coupling: the correctors of step_ until the interface residual is below the
+  // case's tolerance (docs/protocol.md, "Implicit coupling"); returns the structure's last state
+  // at t + dt. `c` is the step's StepControl, `loads_at_start` the predictor's loads (t^n),
+  // `predicted` the structure's predicted state (t^n + dt/2).
+  InterfaceState iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
+                                   const InterfaceState& predicted, double t, double dt);
   void restore(double& t, double& next_write);
+  void restore_accelerator();
   void write_checkpoint(double t, double next_write, double dt_f, double dt_s);
 
   CouplerOptions o_;
@@ -106,6 +115,14 @@ class Coupler {
   Stage stage_ = SETUP;
   double saved_dt_f_ = 0;  // the fluid's proposal at the checkpoint restarted from
   std::chrono::steady_clock::time_point last_checkpoint_;
+  // Implicit coupling only: the committed interface state t^n, the accelerator (its history
+  // spans steps, so it is checkpointed), and the last step's correctors and residual.
+  InterfaceState committed_;
+  std::unique_ptr<Accelerator> accelerator_;
+  int iterations_ = 1;
+  double residual_ = 0;
+  long long iterations_total_ = 0;
+  int iterations_max_ = 0;
 };
 
 }  // namespace ffsi::coupling

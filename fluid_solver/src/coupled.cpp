@@ -191,6 +191,7 @@ ParticipantConfig fluid_participant_config(const casefile::LoadedCase& lc,
                                            const RestartSettings& restart) {
   ParticipantConfig cfg = participant_config(lc.get(), FLUID, "ffsi-fluid");
   cfg.capabilities.push_back(kCheckpointCapability);
+  cfg.capabilities.push_back(kImplicitCapability);
   if (restart.restarting()) {
     cfg.capabilities.push_back(restart_capability(restart.step));
     cfg.resume_step = restart.step;
@@ -202,6 +203,7 @@ ParticipantConfig fluid_participant_config(const casefile::LoadedCase& lc,
 struct InterfaceNow {
   std::vector<V<D>> x, u, n;
   void read(const Participant& p) { read_state(p.state(), x, u, n); }
+  void read_end(const Participant& p) { read_state(p.end_state(), x, u, n); }
 };
 
 // The fluid with the structure's interface as one more wall set, and what the loads need.
@@ -279,6 +281,7 @@ CoupledFluid set_up(Participant& p, const Scene2& scene, const std::string& back
         make_solver(scene, backend, fluid_outside_filament(scene.fluid, wall.x, scene.params.dx));
   c.solver->add_wall_set(interface_wall(*c.def, c.wall_x0, c.wall_n0));
   c.solver->set_compute_wall_loads(true);
+  c.solver->set_corrector_repeats(p.implicit_coupling());
   return c;
 }
 
@@ -475,7 +478,8 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
     StageClock clock;
 
     // The stage loop of DESIGN.md section 2: the wall at the coupler's latest interface state,
-    // then predict or correct (loads back), or commit (output, checkpoint, next dt).
+    // then predict or correct (loads back), or commit (output, checkpoint, next dt). Coupled
+    // implicitly, the corrector may be ordered again (docs/protocol.md, "Implicit coupling").
     for (;;) {
       const Command cmd = clock.next_order(p);
       wall.read(p);
@@ -484,7 +488,13 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
         s.predict(Real(cmd.dt));
         loads.send(p, s);
       } else if (cmd.stage == CORRECT) {
-        s.correct(Real(cmd.dt));
+        cmd.iteration == 0 ? s.correct(Real(cmd.dt)) : s.recorrect(Real(cmd.dt));
+        if (p.implicit_coupling()) {  // loads at t^n+1, with the wall at the trial end state
+          InterfaceNow end;
+          end.read_end(p);
+          s.set_wall_state(kInterface, end.x, end.u, end.n);
+          s.end_of_step_loads();
+        }
         loads.send(p, s);
       } else if (cmd.stage == COMMIT) {
         s.commit();

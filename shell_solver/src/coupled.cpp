@@ -136,6 +136,8 @@ ParticipantConfig shell_participant_config(const casefile::LoadedCase& lc,
                                            const RestartSettings& restart) {
   ParticipantConfig cfg = participant_config(lc.get(), STRUCTURE, "ffsi-shell");
   cfg.capabilities.push_back(kCheckpointCapability);
+  // Every stage restarts from the committed state, so a repeated corrector needs nothing more.
+  cfg.capabilities.push_back(kImplicitCapability);
   if (restart.restarting()) {
     cfg.capabilities.push_back(restart_capability(restart.step));
     cfg.resume_step = restart.step;

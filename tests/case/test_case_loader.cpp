@@ -126,6 +126,25 @@ TEST(CaseLoader, NotGreaterThan) {
   EXPECT_NE(msg.find("> 0"), std::string::npos) << msg;
 }
 
+// Implicit coupling's settings: a tolerance, an iteration count or a filter out of range is
+// refused with file, line and field before any process starts.
+TEST(CaseLoader, CouplingIterationSettingsOutOfRange) {
+  struct Bad {
+    const char* field;
+    const char* value;
+    const char* says;
+  };
+  for (const Bad& b : {Bad{"tolerance", "0", "> 0"}, Bad{"tolerance", "0.9", "<= 0.5"},
+                       Bad{"max_iterations", "1", ">= 2"}, Bad{"reuse_steps", "-1", ">= 0"},
+                       Bad{"relaxation", "1.5", "<= 1"}, Bad{"filter", "0", "> 0"}}) {
+    const std::string text = std::string("name: \"a\"\ncoupling {\n  iterations {\n    ") +
+                             b.field + ": " + b.value + "\n  }\n}\n";
+    auto msg = error_of("iter.case", text);
+    expect_located(msg, "iter.case", 4, std::string("coupling.iterations.") + b.field);
+    EXPECT_NE(msg.find(b.says), std::string::npos) << msg;
+  }
+}
+
 TEST(CaseLoader, WrongCountFollowsDimension) {
   auto msg = error_of("count.case", "name: \"a\"\ndimension: 3\ngravity: [0, -9.81]\n");
   expect_located(msg, "count.case", 3, "gravity");

@@ -39,6 +39,15 @@ add_test(NAME coupling.real_solvers
                  ${CMAKE_BINARY_DIR}/coupling/real_solvers)
 set_tests_properties(coupling.real_solvers PROPERTIES LABELS coupled TIMEOUT 120)
 
+# The explicit scheme's limit: cases/validation/filament_light.case without its
+# coupling.iterations block stops with the fluid's named error (~10 s); the implicit run is
+# validation.filament_light.
+add_test(NAME coupling.light_structure_explicit_fails
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_light_structure.py
+                 ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/coupling/light_structure)
+set_tests_properties(coupling.light_structure_explicit_fails PROPERTIES LABELS coupled
+  TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=1")
+
 # issue 8 item 3: CURVE on the coupling sockets (docs/security.md).
 ffsi_add_gtest(test_coupling_security LABEL coupled TIMEOUT 120 SOURCES test_security.cpp
                LIBS ffsi_participant)

@@ -15,8 +15,9 @@ set_tests_properties(reliability.restart reliability.fault_trials PROPERTIES LAB
   TIMEOUT 300 ENVIRONMENT "OMP_NUM_THREADS=2" RUN_SERIAL TRUE)
 # The same restart test on variants of the tiny case: with k-epsilon on (k and eps must travel
 # in the fluid's checkpoint), and with open boundaries (the emitter's and the outflow's
-# particles, the particle kinds and the id counter).
-foreach(v kepsilon open)
+# particles, the particle kinds and the id counter), and coupled implicitly (the accelerator's
+# history from earlier steps must travel in the coupler's checkpoint).
+foreach(v kepsilon open implicit)
   add_test(NAME reliability.restart_${v}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.py ${CMAKE_BINARY_DIR}
                    ${CMAKE_BINARY_DIR}/reliability/restart_${v})

@@ -137,10 +137,13 @@ int postprocess(const ffsi::casefile::Case& c, const std::string& out) {
   const char* src = std::getenv("FFSI_SOURCE_DIR");
   std::string root = src ? src : FFSI_SOURCE_DIR_DEFAULT;
   const auto& F = c.fluid();
+  char end_time[32];
+  std::snprintf(end_time, sizeof end_time, "%.17g", c.end_time());
   std::string cmd = "/usr/bin/python3 '" + root + "/tools/plots/filament_plots.py' '" + out +
                     "/fluid' --L " + std::to_string(F.reference_length()) + " --U0 " +
-                    std::to_string(F.reference_velocity()) + " --metrics-out '" + out +
-                    "/metrics.json' > '" + out + "/postprocess.log' 2>&1";
+                    std::to_string(F.reference_velocity()) + " --end-time " + end_time +
+                    " --metrics-out '" + out + "/metrics.json' > '" + out +
+                    "/postprocess.log' 2>&1";
   const int rc = std::system(cmd.c_str());
   if (rc != 0) {
     std::fprintf(stderr, "ffsi run: post-processing failed (see %s/postprocess.log)\n",

@@ -14,6 +14,7 @@ Usage: filament_plots.py RUN_DIR [--window T0] [--snapshots 25.6,26.4,27.2,28.0]
 """
 import argparse
 import glob
+import csv
 import json
 import os
 import sys
@@ -79,6 +80,23 @@ def vorticity_on_grid(x, v, spacing):
     return gx, gy, (dvdx - dudy).T, np.hypot(u, w).T
 
 
+def coupling_metrics(run_dir, end_time):
+    """Correctors per coupled step (coupling_steps.csv: 1 per step when coupled explicitly) and
+    whether the run reached its end time."""
+    path = os.path.join(run_dir, "coupling_steps.csv")
+    if not os.path.exists(path):
+        return {}
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    if not rows or "iterations" not in rows[0]:
+        return {}
+    its = [int(r["iterations"]) for r in rows]
+    out = {"iterations_mean": sum(its) / len(its), "iterations_max": max(its)}
+    if end_time is not None:
+        out["completed"] = 1.0 if float(rows[-1]["time"]) >= end_time * (1 - 1e-9) else 0.0
+    return out
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("run")
@@ -89,6 +107,8 @@ def main():
     ap.add_argument("--U0", type=float, default=1.0)
     ap.add_argument("--metrics-out", default=None,
                     help="also write {'metrics': {...}} for `ffsi validate` to this path")
+    ap.add_argument("--end-time", type=float, default=None,
+                    help="the case's end time in s: metric `completed` = 1 when the run got there")
     a = ap.parse_args()
 
     import matplotlib
@@ -110,12 +130,13 @@ def main():
                       cd_mean_error=abs(cd_mean / ref["cd_mean"] - 1), cd_window=list(cd_window))
     except ValueError as e:
         result["periodic_state"] = "none: %s" % e
+    result.update(coupling_metrics(os.path.dirname(os.path.abspath(a.run)), a.end_time))
     with open(os.path.join(a.run, "filament_metrics.json"), "w") as f:
         json.dump(result, f, indent=2)
     print(json.dumps(result, indent=2))
     if a.metrics_out:
         names = ["frequency", "amplitude", "cd_mean", "frequency_error", "amplitude_error",
-                 "cd_mean_error"]
+                 "cd_mean_error", "completed", "iterations_mean", "iterations_max"]
         # A run without a periodic state has no metrics: `ffsi validate` reports them missing.
         with open(a.metrics_out, "w") as f:
             json.dump({"metrics": {k: result[k] for k in names if k in result}}, f, indent=2)

@@ -133,9 +133,20 @@ Envelope Participant::receive(double timeout_s, const char* waiting_for) {
 }
 
 Envelope Participant::receive_expected(Envelope::BodyCase body, int64_t step, Stage stage) {
+  return receive_expected(body, step, stage, body, stage);
+}
+
+Envelope Participant::receive_expected(Envelope::BodyCase body, int64_t step, Stage stage,
+                                       Envelope::BodyCase alt_body, Stage alt_stage) {
   for (;;) {
     Envelope e = receive(hb_timeout_, body_name(body).c_str());
-    if (auto bad = check_expected(e, body, step, stage)) {
+    auto bad = check_expected(e, body, step, stage);
+    if (bad && (alt_body != body || alt_stage != stage) &&
+        !check_expected(e, alt_body, step, alt_stage))
+      bad.reset();
+    else if (bad && (alt_body != body || alt_stage != stage))
+      *bad += " (or " + body_name(alt_body) + " at stage " + stage_name(alt_stage) + ")";
+    if (bad) {
       std::fprintf(stderr, "%s: rejected a message: %s\n", role_name(cfg_.role), bad->c_str());
       Envelope err;
       err.mutable_error()->set_reason(*bad);
@@ -171,6 +182,7 @@ void Participant::handshake(uint64_t count) {
   hb_interval_ = rep.heartbeat_interval() > 0 ? rep.heartbeat_interval() : hb_interval_;
   hb_timeout_ = rep.heartbeat_timeout() > 0 ? rep.heartbeat_timeout() : hb_timeout_;
   load_kind_ = rep.load_kind();
+  implicit_ = rep.implicit_coupling();
   hb_thread_ = std::thread([this] { heartbeat_loop(); });
 }
 
@@ -220,17 +232,29 @@ void Participant::initialize_structure(const InterfaceDefinition& def, const Int
 Command Participant::next() {
   std::lock_guard<std::mutex> lock(mu_);
   if (count_ == 0) throw std::logic_error("Participant::next before initialize");
-  // The stage sequence is fixed: PREDICT, CORRECT, COMMIT, PREDICT of the next step, ...
+  // The stage sequence is fixed: PREDICT, CORRECT, COMMIT, PREDICT of the next step, ...;
+  // coupled implicitly, CORRECT may come again before the COMMIT: the stamp of the first
+  // message after a CORRECT tells which.
   int64_t step = (stage_ == SETUP || stage_ == COMMIT) ? step_ + 1 : step_;
   Stage stage = (stage_ == SETUP || stage_ == COMMIT) ? PREDICT
                 : stage_ == PREDICT                   ? CORRECT
                                                       : COMMIT;
+  const bool maybe_again = implicit_ && stage_ == CORRECT;
   bool fluid = cfg_.role == FLUID;
-  if (fluid && stage != PREDICT) {
-    Envelope s = receive_expected(Envelope::kInterfaceState, step, stage);
+  auto read_state = [&](InterfaceState& into, Stage at, const char* what) {
+    Envelope s = maybe_again && &into == &state_
+                     ? receive_expected(Envelope::kInterfaceState, step, COMMIT,
+                                        Envelope::kInterfaceState, CORRECT)
+                     : receive_expected(Envelope::kInterfaceState, step, at);
     if (auto bad = check_state(s.interface_state(), count_, cfg_.dimension))
-      throw CouplingError("fluid: invalid interface state: " + *bad);
-    state_ = s.interface_state();
+      throw CouplingError(std::string("fluid: invalid ") + what + ": " + *bad);
+    into = s.interface_state();
+    return s.stage();
+  };
+  if (fluid && stage != PREDICT) {
+    stage = read_state(state_, stage, "interface state");
+    // Implicit CORRECT: the mid-step state, then the trial end-of-step state (protocol.md).
+    if (implicit_ && stage == CORRECT) read_state(end_state_, CORRECT, "end-of-step state");
   }
   if (!fluid && stage != COMMIT) {
     Envelope l = receive_expected(Envelope::kInterfaceLoads, step, stage);
@@ -238,7 +262,24 @@ Command Participant::next() {
       throw CouplingError("structure: invalid interface loads: " + *bad);
     loads_ = l.interface_loads();
   }
+  if (!fluid && maybe_again) {
+    // Loads stamped CORRECT (another iteration) or the COMMIT's order.
+    Envelope e =
+        receive_expected(Envelope::kStepControl, step, COMMIT, Envelope::kInterfaceLoads, CORRECT);
+    if (e.has_interface_loads()) {
+      if (auto bad = check_loads(e.interface_loads(), count_, cfg_.dimension, load_kind_))
+        throw CouplingError("structure: invalid interface loads: " + *bad);
+      loads_ = e.interface_loads();
+      stage = CORRECT;
+    } else {
+      return command_from(e, step, COMMIT);
+    }
+  }
   Envelope c = receive_expected(Envelope::kStepControl, step, stage);
+  return command_from(c, step, stage);
+}
+
+Command Participant::command_from(const Envelope& c, int64_t step, Stage stage) {
   const auto& sc = c.step_control();
   if (!(sc.dt() > 0) || !std::isfinite(sc.dt()))
     throw CouplingError(std::string(role_name(cfg_.role)) + ": step_control.dt = " +
@@ -254,6 +295,11 @@ Command Participant::next() {
   cmd.write_checkpoint = sc.write_checkpoint();
   cmd.stop = sc.stop();
   cmd.stop_reason = sc.stop_reason();
+  cmd.iteration = static_cast<int>(sc.iteration());
+  if (cmd.iteration != 0 && (stage != CORRECT || !implicit_))
+    throw CouplingError(std::string(role_name(cfg_.role)) + ": step_control.iteration = " +
+                        std::to_string(cmd.iteration) + " in a " + stage_name(stage) +
+                        (implicit_ ? " order" : " order of an explicitly coupled run"));
   return cmd;
 }
 

@@ -130,6 +130,14 @@ class FluidSolver {
   Real estimate_dt() const;
   void predict(Real dt);
   void correct(Real dt);
+  // Implicit coupling: the coupler may order the corrector again with a new interface state.
+  // With repeats on, correct() keeps the predicted state (t^n+1/2, on the backend: no host copy)
+  // and recorrect() starts from it again, so the k-th corrector equals the first one run with
+  // the k-th wall. end_of_step_loads() evaluates the wall loads at the corrected state
+  // (t^n+1) with the walls as last set; the state and the rates stay as the corrector left them.
+  void set_corrector_repeats(bool on) { repeats_ = on; }
+  void recorrect(Real dt);
+  void end_of_step_loads();
   // Throws std::runtime_error naming step, particle id and field if the state is bad; the
   // caller can still write last_good_host().
   void commit();
@@ -151,6 +159,7 @@ class FluidSolver {
   FluidView<D> fview() const;
   WallView<D> wview() const;
   void rates(double t);
+  void corrector(Real dt);
   void ke_update(Real dt, bool predictor);
   void open_boundary_step();
 
@@ -189,6 +198,14 @@ class FluidSolver {
     Arr<int> floored;
   };
   std::unique_ptr<KEpsArrays> ke_;
+  // Implicit coupling: the predicted state the correctors start from, and the counters as they
+  // were before the first corrector.
+  bool repeats_ = false;
+  struct Predicted {
+    Arr<Vd> x, u, grad_rho;
+    Arr<Real> rho, k, eps;
+    long guard_hits = 0, ke_floor_events = 0;
+  } predicted_;
 };
 
 }  // namespace ffsi::fluid

@@ -45,5 +45,8 @@ std::string restart_capability(long long step);
 // The Handshake capability of a participant that writes its checkpoint when a COMMIT asks for
 // one (before acknowledging it). The coupler orders checkpoints only when both announce it.
 constexpr const char* kCheckpointCapability = "checkpoint";
+// Announced by a participant that can repeat its corrector (implicit coupling,
+// docs/protocol.md): a case with a coupling.iterations block refuses participants without it.
+constexpr const char* kImplicitCapability = "coupling.implicit";
 
 }  // namespace ffsi::coupling

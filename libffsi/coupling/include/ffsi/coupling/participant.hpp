@@ -58,6 +58,9 @@ struct Command {
   double dt = 0;
   bool write_output = false, write_checkpoint = false, stop = false;
   std::string stop_reason;
+  // CORRECT of an implicitly coupled run: 0 first, k > 0 = the k-th repetition of the corrector
+  // from the same state (fluid: the predicted state; structure: the committed t^n).
+  int iteration = 0;
   // Where this stage ends: t^n + dt/2 (PREDICT) or t^n + dt (CORRECT, COMMIT).
   double target_time() const { return stage == PREDICT ? time + 0.5 * dt : time + dt; }
 };
@@ -79,6 +82,11 @@ class Participant {
   Command next();
   // FLUID: the latest wall state (t^n for PREDICT, t^n+dt/2 for CORRECT, t^{n+1} at COMMIT).
   const InterfaceState& state() const { return state_; }
+  // FLUID, CORRECT of an implicitly coupled run: the trial wall state at t^{n+1}; the loads sent
+  // back are then evaluated with it, at the end of the step (docs/protocol.md).
+  const InterfaceState& end_state() const { return end_state_; }
+  // The coupler's HandshakeReply said this run couples implicitly (needs kImplicitCapability).
+  bool implicit_coupling() const { return implicit_; }
   // STRUCTURE: the loads for the current PREDICT/CORRECT stage.
   const InterfaceLoads& loads() const { return loads_; }
   // FLUID, after PREDICT/CORRECT. `kind` and `time` are filled in when left at their defaults.
@@ -102,6 +110,12 @@ class Participant {
   // Receives the next non-heartbeat message from the coupler, rejecting bad ones.
   Envelope receive(double timeout_s, const char* waiting_for);
   Envelope receive_expected(Envelope::BodyCase body, int64_t step, Stage stage);
+  // The same for a point where either of two stages may come (implicit coupling: after a
+  // CORRECT, another CORRECT or the COMMIT).
+  Envelope receive_expected(Envelope::BodyCase body, int64_t step, Stage stage,
+                            Envelope::BodyCase alt_body, Stage alt_stage);
+  // The Command of an accepted StepControl (its checks; the stage and step become current).
+  Command command_from(const Envelope& c, int64_t step, Stage stage);
   void heartbeat_loop();
 
   ParticipantConfig cfg_;
@@ -118,11 +132,12 @@ class Participant {
   uint64_t last_seq_ = 0;
   uint64_t count_ = 0;
   LoadKind load_kind_ = PER_AREA;
+  bool implicit_ = false;
   int64_t step_ = 0;
   Stage stage_ = SETUP;  // the last stage completed
   bool finalized_ = false;
   InterfaceDefinition def_;
-  InterfaceState state_;
+  InterfaceState state_, end_state_;
   InterfaceLoads loads_;
 };
 

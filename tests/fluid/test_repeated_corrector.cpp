@@ -1,0 +1,147 @@
+// Implicit coupling repeats the fluid's corrector with new wall data (FluidSolver::recorrect):
+// the k-th corrector must equal the first one run with the k-th wall, bit for bit, and the
+// end-of-step loads must leave the state, commit() and the next step as they were.
+#include <gtest/gtest.h>
+
+#include "tgv_common.hpp"
+
+using namespace ffsi;
+using namespace ffsi::fluid;
+
+namespace {
+
+// Fluid flowing over a single-layer wall y = 0 that moves with `wall_u` (shifting and delta-SPH
+// on, so their state is part of what a repeat must restore).
+FluidSolver<Cpu, 2> scene(bool repeats) {
+  FluidParams<2> P = tgv::tgv_params(40);
+  P.periodic[1] = false;
+  P.lo[1] = Real(-0.2);
+  P.hi[1] = Real(1);
+  V<2> lo = V<2>::zero(), hi;
+  hi[0] = 1;
+  hi[1] = Real(0.5);
+  FluidSolver<Cpu, 2> s(P);
+  auto f = lattice<2>(lo, hi, P.dx, P.rho0);
+  for (auto& u : f.u) u[0] = Real(0.3);
+  s.set_fluid(f);
+  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
+  p1[0] = 1;
+  s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, false));
+  s.compute_wall_loads = true;
+  s.set_corrector_repeats(repeats);
+  return s;
+}
+
+// The wall of `base` displaced normal to itself by dy and moving with vy.
+void move_wall(FluidSolver<Cpu, 2>& s, const std::vector<V<2>>& x0, const std::vector<V<2>>& n,
+               Real dy, Real vy) {
+  std::vector<V<2>> x = x0, u(x0.size(), V<2>::zero());
+  for (std::size_t i = 0; i < x.size(); ++i) x[i][1] += dy, u[i][1] = vy;
+  s.set_wall_state("wall", x, u, n);
+}
+
+struct Snapshot {
+  FluidHost<2> f;
+  std::vector<V<2>> force, ap, am;
+};
+Snapshot snap(const FluidSolver<Cpu, 2>& s) {
+  Snapshot r{s.fluid_host(), {}, {}, {}};
+  s.wall_loads("wall", r.force, r.ap, r.am);
+  return r;
+}
+void expect_same(const Snapshot& a, const Snapshot& b) {
+  ASSERT_EQ(a.f.x.size(), b.f.x.size());
+  for (std::size_t i = 0; i < a.f.x.size(); ++i) {
+    ASSERT_EQ(a.f.x[i][0], b.f.x[i][0]) << i;
+    ASSERT_EQ(a.f.x[i][1], b.f.x[i][1]) << i;
+    ASSERT_EQ(a.f.u[i][1], b.f.u[i][1]) << i;
+    ASSERT_EQ(a.f.rho[i], b.f.rho[i]) << i;
+  }
+  for (std::size_t m = 0; m < a.force.size(); ++m) ASSERT_EQ(a.force[m][1], b.force[m][1]) << m;
+}
+
+std::vector<V<2>> wall_x(int n, Real dx) {
+  std::vector<V<2>> x(n);
+  for (int i = 0; i < n; ++i) x[i][0] = (Real(i) + Real(0.5)) * dx, x[i][1] = 0;
+  return x;
+}
+
+}  // namespace
+
+TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
+  const Real dt = Real(2e-4);
+  auto ref = scene(false), it = scene(true);
+  const int nw = it.num_walls();
+  const auto x0 = wall_x(nw, it.params().dx);
+  std::vector<V<2>> n(nw, V<2>::zero());
+  for (auto& v : n) v[1] = 1;
+  for (auto* s : {&ref, &it}) {
+    move_wall(*s, x0, n, 0, 0);
+    s->predict(dt);
+  }
+  // `it` runs two correctors with other walls first, then the reference's.
+  move_wall(it, x0, n, Real(0.02), Real(0.5));
+  it.correct(dt);
+  const Snapshot other = snap(it);
+  move_wall(it, x0, n, Real(-0.01), Real(-0.4));
+  it.recorrect(dt);
+  move_wall(it, x0, n, Real(0.001), Real(0.05));
+  it.recorrect(dt);
+  move_wall(ref, x0, n, Real(0.001), Real(0.05));
+  ref.correct(dt);
+  const Snapshot a = snap(ref), b = snap(it);
+  expect_same(a, b);
+  // The walls did make a difference (the test would pass vacuously otherwise).
+  double diff = 0;
+  for (std::size_t i = 0; i < a.f.rho.size(); ++i)
+    diff = std::max(diff, double(std::abs(a.f.rho[i] - other.f.rho[i])));
+  EXPECT_GT(diff, 1e-4);
+  // The step then commits the same and the next step is the same.
+  ref.commit(), it.commit();
+  EXPECT_EQ(ref.estimate_dt(), it.estimate_dt());
+  EXPECT_EQ(ref.guard_hits(), it.guard_hits());
+  for (auto* s : {&ref, &it}) {
+    s->predict(dt);
+    s->correct(dt);
+    s->commit();
+  }
+  expect_same(snap(ref), snap(it));
+}
+
+TEST(RepeatedCorrector, EndOfStepLoadsChangeNothingButTheLoads) {
+  const Real dt = Real(2e-4);
+  auto ref = scene(false), it = scene(true);
+  const int nw = it.num_walls();
+  const auto x0 = wall_x(nw, it.params().dx);
+  std::vector<V<2>> n(nw, V<2>::zero());
+  for (auto& v : n) v[1] = 1;
+  for (auto* s : {&ref, &it}) {
+    move_wall(*s, x0, n, 0, Real(0.2));
+    s->predict(dt);
+    s->correct(dt);
+  }
+  const Snapshot before = snap(it);
+  move_wall(it, x0, n, Real(0.004), Real(0.2));  // the trial end state
+  it.end_of_step_loads();
+  const Snapshot after = snap(it);
+  double dload = 0;
+  for (std::size_t m = 0; m < after.force.size(); ++m)
+    dload = std::max(dload, double(norm(after.force[m] - before.force[m])));
+  EXPECT_GT(dload, 0.0);  // the loads are new (end-of-step state, moved wall)
+  // ...and the state, the next dt and the next step are those of a run without them.
+  move_wall(it, x0, n, 0, Real(0.2));
+  ref.commit(), it.commit();
+  EXPECT_EQ(ref.estimate_dt(), it.estimate_dt());
+  for (auto* s : {&ref, &it}) {
+    s->predict(dt);
+    s->correct(dt);
+    s->commit();
+  }
+  expect_same(snap(ref), snap(it));
+}
+
+TEST(RepeatedCorrector, RecorrectWithoutRepeatsIsRefused) {
+  auto s = scene(false);
+  s.predict(Real(1e-4));
+  EXPECT_THROW(s.recorrect(Real(1e-4)), std::logic_error);
+}
