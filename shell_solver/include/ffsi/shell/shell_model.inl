@@ -424,7 +424,9 @@ void ShellModel<Dim>::advance(double tau) {
       s.x[i] += dt * s.v[i];
       s.rot[i] += dt * s.omega[i];
     }
-    s.time += dt;
+    // The last sub-step lands exactly on the target: summed sub-steps drift by ulps, and a
+    // restart checks the shell's committed time against the coupler's to the bit.
+    s.time = k + 1 == steps ? committed_.time + tau : s.time + dt;
     compute_rates(s);
     for (int i = 0; i < n; ++i) {
       s.v[i] += 0.5 * dt * s.a[i];
