@@ -3,7 +3,8 @@
 
     tools/gpu/runner.py JOBS --deadline SECONDS --out DIR [--carry .carry/gpu] [--inbox DIR]
 
-JOBS holds one job per line (blank lines and '#' comments skipped):
+JOBS holds one job per line (blank lines and '#' comments skipped); NAME@SECONDS caps a job's
+time below what is left (so that later jobs still run):
 
     NAME run CASE [ffsi run flags]   a coupled run (`ffsi run`) in WORK/NAME; resumed with
                                      `ffsi run --restart` when WORK/NAME or INBOX/NAME.ckpt.tgz
@@ -16,7 +17,8 @@ into OUT/NAME.tgz: logs, series, diagnostics, metrics, figures and the last two 
 snapshots. A run stopped before its end also leaves OUT/NAME.ckpt.tgz, the run directory
 without field snapshots, which the next call resumes from when it lands in INBOX. Nothing but
 the one job runs on the GPU at a time: two processes sharing it run ten times slower.
-Environment given to jobs: C (the carry), LD_LIBRARY_PATH, FFSI_SOURCE_DIR, PYTHON.
+Environment given to jobs: C (the carry), O (the output folder: files a cmd job leaves there come
+back), LD_LIBRARY_PATH, FFSI_SOURCE_DIR, PYTHON.
 """
 import argparse
 import glob
@@ -49,7 +51,12 @@ def parse_jobs(path):
         parts = line.split(None, 2)
         if len(parts) < 3 or parts[1] not in ("run", "cmd"):
             sys.exit(f"{path}:{ln}: expected 'NAME run CASE [flags]' or 'NAME cmd COMMAND'")
-        jobs.append((parts[0], parts[1], parts[2]))
+        name, _, cap = parts[0].partition("@")
+        try:
+            cap = float(cap) if cap else None
+        except ValueError:
+            sys.exit(f"{path}:{ln}: NAME@SECONDS expects a number after @, got {parts[0]!r}")
+        jobs.append((name, parts[1], parts[2], cap))
     return jobs
 
 
@@ -107,12 +114,14 @@ def main():
     os.makedirs(a.out, exist_ok=True)
     os.makedirs(WORK, exist_ok=True)
     carry = os.path.abspath(a.carry)
-    env = dict(os.environ, C=carry, LD_LIBRARY_PATH=os.path.join(carry, "lib"),
+    env = dict(os.environ, C=carry, O=os.path.abspath(a.out), LD_LIBRARY_PATH=os.path.join(carry, "lib"),
                FFSI_SOURCE_DIR=os.getcwd(), PYTHON=os.environ.get("PYTHON", "python3"),
                OMP_WAIT_POLICY="passive")
     ffsi = os.path.join(carry, "bin/ffsi")
-    for name, kind, rest in parse_jobs(a.jobs):
+    for name, kind, rest, cap in parse_jobs(a.jobs):
         left = end - time.time() - RESERVE_S
+        if cap is not None:
+            left = min(left, cap)
         if left < 20:
             log(f"{name}: skipped, {left:.0f} s left")
             continue

@@ -26,7 +26,14 @@ sys.path.insert(0, HERE)
 import casetext  # noqa: E402
 from sweep import periodic  # noqa: E402
 
-SCHEMES = {"explicit": None, "aitken": "AITKEN", "iqn_ils": "IQN_ILS"}
+# name -> the coupling.iterations block (None: explicit). The *_accept variants commit a step
+# whose iterations did not converge (on_non_convergence: ACCEPT) instead of stopping.
+SCHEMES = {"explicit": None,
+           "aitken": "{ acceleration: AITKEN }",
+           "iqn_ils": "{ acceleration: IQN_ILS }",
+           "aitken_accept": "{ acceleration: AITKEN on_non_convergence: ACCEPT }",
+           "iqn_ils_accept": "{ acceleration: IQN_ILS on_non_convergence: ACCEPT }"}
+DEFAULT_SCHEMES = "explicit,aitken,iqn_ils"
 
 
 def variant_case(base, lam, scheme, cfl):
@@ -34,8 +41,7 @@ def variant_case(base, lam, scheme, cfl):
     if cfl:
         text = casetext.set_field(text, "fluid.cfl", "%g" % cfl)
     if SCHEMES[scheme]:
-        text = casetext.set_field(text, "coupling.iterations",
-                                  "{ acceleration: %s }" % SCHEMES[scheme])
+        text = casetext.set_field(text, "coupling.iterations", SCHEMES[scheme])
     return "# coupling map: mass_ratio %g, scheme %s\n%s" % (lam, scheme, text)
 
 
@@ -64,7 +70,8 @@ def result(run_dir, log_path, rc, end_time):
     series = read_rows(os.path.join(run_dir, "fluid", "filament_series.csv"))
     if len(series) > 4:
         import numpy as np
-        cols = {k: np.array([float(s[k]) for s in series]) for k in series[0]}
+        # Columns are named with their unit ("tip_y [L]").
+        cols = {k.split(" [")[0]: np.array([float(s[k]) for s in series]) for k in series[0]}
         r.update(periodic(cols, end_time))
     return r
 
@@ -74,7 +81,8 @@ def chart(results, lambdas, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
-    for k, scheme in enumerate(SCHEMES):
+    present = [s for s in SCHEMES if any(r["scheme"] == s for r in results)]
+    for k, scheme in enumerate(present):
         rows = [r for r in results if r["scheme"] == scheme]
         lam = [r["lambda"] for r in rows]
         ok = [r["lambda"] for r in rows if r["completed"]]
@@ -95,7 +103,7 @@ def chart(results, lambdas, path):
         if rel:
             ax[2].plot(*zip(*sorted(rel)), "o-", label=scheme)
         del lam
-    ax[0].set_yticks(range(len(SCHEMES)), list(SCHEMES))
+    ax[0].set_yticks(range(len(present)), present)
     ax[0].set_title("reached the end (o) or stopped (x)")
     ax[1].set_title("correctors per step (mean)")
     ax[2].set_title("wall per step / explicit's")
@@ -117,9 +125,11 @@ def main():
     ap.add_argument("--end-time", type=float, default=10)
     ap.add_argument("--cfl", type=float, default=None, help="fluid.cfl (default: the case's)")
     ap.add_argument("--lambdas", default="10,3,1.5,0.3,0.1,0.03,0.01")
-    ap.add_argument("--schemes", default=",".join(SCHEMES))
+    ap.add_argument("--schemes", default=DEFAULT_SCHEMES, help="of: " + ",".join(SCHEMES))
     ap.add_argument("--jobs", type=int, default=2)
     ap.add_argument("--threads", type=int, default=1)
+    ap.add_argument("--report", action="store_true",
+                    help="run nothing: rebuild the table and chart from OUT's finished runs")
     a = ap.parse_args()
     lambdas = [float(x) for x in a.lambdas.split(",")]
     out = os.path.abspath(a.out)
@@ -140,6 +150,17 @@ def main():
     env = dict(os.environ, OMP_NUM_THREADS=str(a.threads), OMP_WAIT_POLICY="passive")
     env.pop("FFSI_RUN_ID", None)
     t0, pending, active, results = time.time(), list(runs), [], []
+    if a.report:
+        pending = []
+        for r in runs:
+            log = r["dir"] + ".log"
+            if not os.path.exists(log):
+                continue
+            done = "ffsi run: done" in open(log).read()
+            res = dict(name=r["name"], scheme=r["scheme"], case=os.path.relpath(r["case"], out),
+                       **{"lambda": r["lambda"]})
+            res.update(result(r["dir"], log, 0 if done else 1, a.end_time))
+            results.append(res)
     while pending or active:
         while pending and len(active) < a.jobs:
             r = pending.pop(0)
