@@ -23,13 +23,15 @@ using namespace ffsi::coupling::testing;
 std::string fresh_dir(const std::string& name) {
   return ffsi::coupling::testing::fresh_dir("ffsi-test", name);
 }
-int run_launcher(const std::string& out, const std::string& endpoint) {
+int run_launcher(const std::string& out, const std::string& endpoint,
+                 const std::string& case_name = "standin.case", const Env& extra = {}) {
   std::vector<std::pair<std::string, std::string>> env{
       {"FFSI_COUPLER_EXE", bin("ffsi-coupler")},
       {"FFSI_FLUID_EXE", bin("ffsi-standin-fluid")},
       {"FFSI_SHELL_EXE", bin("ffsi-standin-structure")}};
   if (!endpoint.empty()) env.push_back({"FFSI_COUPLING_ENDPOINT", endpoint});
-  pid_t p = spawn({bin("ffsi-run"), data("standin.case"), "--out", out}, out + ".log", env);
+  env.insert(env.end(), extra.begin(), extra.end());
+  pid_t p = spawn({bin("ffsi-run"), data(case_name), "--out", out}, out + ".log", env);
   return wait_for(p, 30);
 }
 std::vector<double> numbers(const std::string& path) {
@@ -67,6 +69,58 @@ TEST(CoupledRun, IpcAndTcpBitIdenticalAndMomentumBalanced) {
     EXPECT_GT(std::abs(I[k]), 0.01);
     EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
   }
+}
+
+// Issue 18: both stand-ins coupled implicitly. Every step repeats its corrector, and the
+// structure's momentum still equals the impulse the fluid handed out, which is now
+// dt x (f^n + f^{n+1}) / 2 per step with f^{n+1} the committed (last) iteration's loads: a
+// stand-in that counted every iteration, or the first one, misses by far more than 1e-12.
+TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
+  std::string a = fresh_dir("implicit");
+  ASSERT_EQ(run_launcher(a, "", "standin_implicit.case"), 0)
+      << slurp(a + ".log") << slurp(a + "/coupler.log");
+  std::istringstream steps(slurp(a + "/coupling_steps.csv"));
+  std::string line;
+  std::getline(steps, line);
+  ASSERT_EQ(line, "step,time,dt,wall_us,iterations,residual");
+  int rows = 0, total = 0;
+  while (std::getline(steps, line)) {
+    std::vector<std::string> f;
+    std::stringstream ls(line);
+    for (std::string x; std::getline(ls, x, ',');) f.push_back(x);
+    ASSERT_EQ(f.size(), 6u) << line;
+    EXPECT_GE(std::stoi(f[4]), 2) << line;
+    EXPECT_LE(std::stod(f[5]), 1e-8) << line;
+    ++rows, total += std::stoi(f[4]);
+  }
+  EXPECT_EQ(rows, 50);
+  auto P = numbers(a + "/shell/structure_momentum.txt");
+  auto I = numbers(a + "/fluid/fluid_impulse.txt");
+  ASSERT_EQ(P.size(), 2u);
+  ASSERT_EQ(I.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(std::abs(I[k]), 0.01);
+    EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
+  }
+  std::printf("implicit stand-ins: %d steps, %.2f correctors per step, impulse %.17g %.17g\n", rows,
+              double(total) / rows, I[0], I[1]);
+}
+
+// A case that couples implicitly refuses a participant that does not announce
+// coupling.implicit at its handshake, naming the capability, and the run ends at once.
+TEST(CoupledRun, ParticipantWithoutImplicitCapabilityIsRefused) {
+  std::string a = fresh_dir("no-implicit");
+  auto t0 = Clock::now();
+  EXPECT_EQ(run_launcher(a, "", "standin_implicit.case", {{"FFSI_STANDIN_NO_IMPLICIT", "1"}}), 4)
+      << slurp(a + ".log");
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0);
+  const std::string words = "does not announce the capability 'coupling.implicit'";
+  const std::string log = slurp(a + ".log");
+  EXPECT_NE(log.find("run aborted: "), std::string::npos) << log;
+  EXPECT_NE(log.substr(log.rfind("run aborted: ")).find(words), std::string::npos) << log;
+  EXPECT_NE(slurp(a + "/coupler.log").find(words), std::string::npos) << slurp(a + "/coupler.log");
+  EXPECT_EQ(log.find("fluid 0"), std::string::npos) << log;
+  EXPECT_EQ(log.find("shell 0"), std::string::npos) << log;
 }
 
 TEST(CoupledRun, KilledStructureStopsEveryoneWithinHeartbeatLimit) {

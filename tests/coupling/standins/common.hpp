@@ -46,10 +46,15 @@ inline double env_double(const char* name, double def) {
   return v ? std::atof(v) : def;
 }
 
-// The same configuration path the real solvers use (endpoint, run id, CURVE keys).
+// The same configuration path the real solvers use (endpoint, run id, CURVE keys). Both
+// stand-ins can repeat their corrector and announce it (coupling.implicit), unless
+// FFSI_STANDIN_NO_IMPLICIT=1: a participant that cannot, for the coupler's refusal.
 inline ffsi::coupling::ParticipantConfig config(const ffsi::casefile::Case& c,
                                                 ffsi::coupling::Role role, const char* prog) {
-  return ffsi::coupling::participant_config(c, role, prog);
+  auto cfg = ffsi::coupling::participant_config(c, role, prog);
+  if (env_double("FFSI_STANDIN_NO_IMPLICIT", 0) == 0)
+    cfg.capabilities.push_back(ffsi::coupling::kImplicitCapability);
+  return cfg;
 }
 
 }  // namespace standin

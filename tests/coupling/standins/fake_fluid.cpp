@@ -1,10 +1,13 @@
 // Stand-in FLUID: applies a known, state-dependent load to every interface particle,
 // f_i = F0 - kf (x_i - X_i) - c v_i (per particle, or per unit area when the case says so),
-// and records the impulse it handed out: sum over steps of dt * f^{n+1/2} (the corrector loads
-// the structure integrates over the full step). Knobs: FFSI_STANDIN_DT (1e-3 s),
-// FFSI_STANDIN_STAGE_SLEEP (s slept before answering each PREDICT/CORRECT order, default 0: a
-// slow solver), FFSI_STANDIN_HANG_STEP (at this step it sleeps an hour before answering: a hung
-// solver whose heartbeat thread still runs; default -1 = never).
+// evaluated with the wall it was sent last: t^n at PREDICT, t^n + dt/2 at CORRECT or, coupled
+// implicitly, the trial end state t^{n+1} of each CORRECT iteration (docs/protocol.md). It
+// records the impulse it handed out, sum over steps of dt x the loads the structure integrates
+// over the full step: the corrector's f^{n+1/2} (explicit), or the trapezoidal mean
+// (f^n + f^{n+1}) / 2 of the PREDICT and the last (committed) CORRECT loads (implicit). Knobs:
+// FFSI_STANDIN_DT (1e-3 s), FFSI_STANDIN_STAGE_SLEEP (s slept before answering each PREDICT/CORRECT
+// order, default 0: a slow solver), FFSI_STANDIN_HANG_STEP (at this step it sleeps an hour before
+// answering: a hung solver whose heartbeat thread still runs; default -1 = never).
 #include <chrono>
 #include <fstream>
 #include <thread>
@@ -28,12 +31,20 @@ int main(int argc, char** argv) {
     Participant p(standin::config(c, FLUID, "standin-fluid"));
     const auto& def = p.initialize_fluid(dt0);
     const int n = def.id_size();
-    std::vector<double> impulse(d, 0.0);
+    std::vector<double> impulse(d, 0.0), f_predict, f_correct;
     out.open(args.out + "/fluid.csv");
     out.precision(17);
     for (;;) {
       Command cmd = p.next();
       if (cmd.stage == COMMIT) {
+        // The coupler forms the implicit structure's mean as 0.5 * (f^n + f^{n+1}), so do we.
+        for (int i = 0; i < n; ++i)
+          for (int a = 0; a < d; ++a) {
+            const int j = i * d + a;
+            const double f =
+                p.implicit_coupling() ? 0.5 * (f_predict[j] + f_correct[j]) : f_correct[j];
+            impulse[a] += cmd.dt * f * (p.load_kind() == PER_AREA ? def.area(i) : 1.0);
+          }
         if (cmd.write_output) {
           out << cmd.target_time();
           for (double q : impulse) out << ',' << q;
@@ -47,7 +58,7 @@ int main(int argc, char** argv) {
       // Outside the library: the participant's heartbeat thread keeps the coupler informed.
       if (stage_sleep > 0) std::this_thread::sleep_for(std::chrono::duration<double>(stage_sleep));
       if (cmd.step == hang_step) std::this_thread::sleep_for(std::chrono::hours(1));
-      const auto& s = p.state();
+      const auto& s = cmd.stage == CORRECT && p.implicit_coupling() ? p.end_state() : p.state();
       InterfaceLoads l;
       l.set_time(s.time());
       for (int i = 0; i < n; ++i)
@@ -56,12 +67,8 @@ int main(int argc, char** argv) {
           l.add_force(F0[a] - kf * (s.position(j) - def.reference_position(j)) -
                       cd * s.velocity(j));
         }
-      if (cmd.stage == CORRECT) {
-        for (int i = 0; i < n; ++i)
-          for (int a = 0; a < d; ++a)
-            impulse[a] +=
-                cmd.dt * l.force(i * d + a) * (p.load_kind() == PER_AREA ? def.area(i) : 1.0);
-      }
+      // A repeated CORRECT replaces the last one: the COMMIT counts only the committed loads.
+      (cmd.stage == PREDICT ? f_predict : f_correct).assign(l.force().begin(), l.force().end());
       p.send_loads(std::move(l));
     }
     std::ofstream mom(args.out + "/fluid_impulse.txt");

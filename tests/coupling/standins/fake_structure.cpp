@@ -1,6 +1,7 @@
 // Stand-in STRUCTURE: a free chain of N point masses joined by springs (internal forces only,
 // so its momentum changes exactly by the impulse of the loads). Follows the protocol exactly:
-// every PREDICT/CORRECT restarts from the committed state. Knobs: FFSI_STANDIN_N (16),
+// every PREDICT/CORRECT restarts from the committed state, a repeated CORRECT of an implicitly
+// coupled run (coupling.implicit, common.hpp) included. Knobs: FFSI_STANDIN_N (16),
 // FFSI_STANDIN_DT (1e-3 s, its dt proposal), FFSI_STANDIN_SUBSTEPS (4).
 #include <cmath>
 #include <fstream>
