@@ -21,7 +21,7 @@ target_compile_definitions(test_coupling_processes PRIVATE
 
 # issue 6 item 5: the Python beam (tools/python_beam/), alone (unit) and coupled (coupled).
 set(FFSI_PYBEAM ${PROJECT_SOURCE_DIR}/tools/python_beam)
-foreach(t static frequency coupled protocol curve)
+foreach(t static frequency coupled protocol curve implicit)
   if(t STREQUAL "static" OR t STREQUAL "frequency")
     set(lbl unit)
   else()
@@ -31,6 +31,9 @@ foreach(t static frequency coupled protocol curve)
   set_tests_properties(python_beam.${t} PROPERTIES LABELS ${lbl} TIMEOUT 60
     ENVIRONMENT "FFSI_BINARY_DIR=${CMAKE_BINARY_DIR};FFSI_PROTO_PYTHON=${CMAKE_BINARY_DIR}/python")
 endforeach()
+# issue 18 item 3: the beam coupled implicitly, with the stand-in and the real fluid (~25 s: seven
+# runs, four of them with ffsi-fluid), and refused without the capability.
+set_tests_properties(python_beam.implicit PROPERTIES TIMEOUT 300)
 
 # issue 6: the real solvers coupled (tiny filament, ~2 s): interface momentum balance of the
 # pairwise load, ipc:// vs tcp:// bit-identical, Eq. 28 = lambda L/dx x pairwise.

@@ -4,6 +4,7 @@ large rotations (beam_model.py says which model and why).
 
     beam_participant.py CASE --out DIR [--backend B] [--n N] [--length L] [--origin X Y]
                         [--angle A] [--EI EI] [--EA EA] [--rhoA RA] [--dt-proposal DT]
+                        [--no-implicit]
 
 Uses only the Python code generated from proto/ (ffsi/*_pb2.py: found through
 $FFSI_PROTO_PYTHON, $FFSI_BINARY_DIR/python or the usual build directories), pyzmq and numpy;
@@ -15,6 +16,13 @@ no C++ bindings. It follows docs/protocol.md exactly as the C++ participant libr
   dt/2, send InterfaceState; InterfaceLoads + StepControl(CORRECT): restore t^n again, advance
   dt, send InterfaceState; StepControl(COMMIT): accept, write if asked, answer DtProposal; stop
   when told.
+* implicit coupling (docs/protocol.md, "Implicit coupling"): the Handshake announces
+  `coupling.implicit` (not with --no-implicit: a case with coupling.iterations then refuses the
+  beam); when the HandshakeReply says implicit_coupling, a CORRECT answer is followed either by
+  InterfaceLoads stamped CORRECT + StepControl(CORRECT, iteration k): restore t^n again, advance
+  dt under these loads, answer InterfaceState(t^{n+1}) stamped CORRECT; or by the COMMIT.
+  StepControl.iteration != 0 outside that (an explicit run, or another stage) is refused with
+  Error{fatal=false, about=COUPLER} naming the field, and the beam exits 3.
 * every message received is checked (parses, version, run id, strictly increasing sequence,
   sender is the coupler, expected body / step / stage, array lengths, finite values, load kind);
   a bad one is logged and answered with Error{fatal=false} and the participant keeps waiting; a
@@ -32,7 +40,7 @@ PER_PARTICLE are forces in N (per unit depth) as they are.
 
 Writes into DIR: beam.csv (t, tip x, tip y, tip rotation at every write_output), beam_final.csv
 (final node positions), beam_momentum.json (momentum of the beam, impulse of the loads and of
-the clamp reaction), and logs to stderr.
+the clamp reaction, correctors run, whether the run coupled implicitly), and logs to stderr.
 """
 
 import argparse
@@ -223,6 +231,7 @@ class Participant:
         self.step, self.stage = 0, pb.SETUP
         self.hb_interval, self.hb_timeout = 0.1, 2.0
         self.load_kind = pb.PER_AREA
+        self.implicit = False  # HandshakeReply.implicit_coupling
         self.started = self.last_sent = self.last_heard = time.monotonic()
         self.rejected = 0
 
@@ -291,24 +300,30 @@ class Participant:
                     "ended the run" if e.error.fatal else "rejected our message", e.error.reason))
             return e
 
-    def receive_expected(self, body, step, stage):
+    def receive_expected(self, body, step, stage, alt=None):
+        """The next message: `body` at (step, stage) or, when given, alt = (body, stage) of the
+        same step (implicit coupling: after a CORRECT, the COMMIT or another CORRECT)."""
+        wanted = [(body, stage)] + ([alt] if alt else [])
         while True:
             e = self.receive(self.hb_timeout, body)
             got = e.WhichOneof("body")
-            if got != body or e.step != step or e.stage != stage:
-                self.reject("out of order: expected %s at step %d stage %s, got %s at step %d "
-                            "stage %s" % (body, step, STAGE_NAME[stage], got, e.step,
+            if e.step != step or (got, e.stage) not in wanted:
+                self.reject("out of order: expected %s at step %d stage %s%s, got %s at step %d "
+                            "stage %s" % (body, step, STAGE_NAME[stage],
+                                          " (or %s at stage %s)" % (alt[0], STAGE_NAME[alt[1]])
+                                          if alt else "", got, e.step,
                                           STAGE_NAME.get(e.stage, "UNKNOWN-STAGE")))
                 continue
             return e
 
-    def initialize(self, n, dim, definition, state0, dt_proposal):
+    def initialize(self, n, dim, definition, state0, dt_proposal, implicit=True):
         def hs(e):
             h = e.handshake
             h.role = pb.STRUCTURE
             h.protocol_version = VERSION
             h.run_id = self.run_id
-            h.capabilities.extend(["loads.per_area", "loads.pairwise"])
+            h.capabilities.extend(["loads.per_area", "loads.pairwise"] +
+                                  (["coupling.implicit"] if implicit else []))
             h.interface_count = n
             h.dimension = dim
             h.program = PROGRAM
@@ -327,6 +342,7 @@ class Participant:
         if rep.heartbeat_timeout > 0:
             self.hb_timeout = rep.heartbeat_timeout
         self.load_kind = rep.load_kind
+        self.implicit = rep.implicit_coupling
         self.send(lambda e: e.interface_definition.CopyFrom(definition), 0, pb.SETUP)
         self.send(lambda e: e.interface_state.CopyFrom(state0), 0, pb.SETUP)
         self.send(lambda e: setattr(e.dt_proposal, "dt", dt_proposal), 0, pb.SETUP)
@@ -337,16 +353,31 @@ class Participant:
             step, stage = self.step + 1, pb.PREDICT
         else:
             step, stage = self.step, (pb.CORRECT if self.stage == pb.PREDICT else pb.COMMIT)
-        loads = None
-        if stage != pb.COMMIT:
-            l = self.receive_expected("interface_loads", step, stage).interface_loads
-            bad = check_loads(l, self.n, self.dim, self.load_kind)
+        loads = sc = None
+        if stage == pb.COMMIT and self.implicit:
+            # After a CORRECT: the COMMIT's order, or loads stamped CORRECT (another iteration).
+            e = self.receive_expected("step_control", step, pb.COMMIT,
+                                      ("interface_loads", pb.CORRECT))
+            if e.HasField("interface_loads"):
+                stage, loads = pb.CORRECT, e.interface_loads
+            else:
+                sc = e.step_control
+        elif stage != pb.COMMIT:
+            loads = self.receive_expected("interface_loads", step, stage).interface_loads
+        if loads is not None:
+            bad = check_loads(loads, self.n, self.dim, self.load_kind)
             if bad:
                 raise CouplingError("structure: invalid interface loads: " + bad)
-            loads = l
-        sc = self.receive_expected("step_control", step, stage).step_control
+        if sc is None:
+            sc = self.receive_expected("step_control", step, stage).step_control
         if not (sc.dt > 0 and math.isfinite(sc.dt)):
             raise CouplingError("structure: step_control.dt = %r is not a positive step" % sc.dt)
+        if sc.iteration != 0 and (stage != pb.CORRECT or not self.implicit):
+            why = "step_control.iteration = %d in a %s order%s" % (
+                sc.iteration, STAGE_NAME[stage], "" if self.implicit else
+                " of an explicitly coupled run")
+            self.reject(why)
+            raise CouplingError("structure: " + why)
         self.step, self.stage = step, stage
         return stage, step, sc, loads
 
@@ -444,6 +475,8 @@ def main(argv=None):
     ap.add_argument("--thickness", type=float, help="d sent in the interface definition")
     ap.add_argument("--dt-proposal", type=float,
                     help="coupled dt proposal, s (default: first period / 100)")
+    ap.add_argument("--no-implicit", action="store_true",
+                    help="do not announce coupling.implicit (a case that iterates refuses it)")
     a = ap.parse_args(argv)
 
     try:
@@ -483,10 +516,11 @@ def main(argv=None):
         I_load_c = np.zeros(2)
         I_reac_c = np.zeros(2)
         I_load = I_reac = None
-        p.initialize(n, dim, d, state_message(beam, xc, vc, 0.0), dt_prop)
+        p.initialize(n, dim, d, state_message(beam, xc, vc, 0.0), dt_prop,
+                     implicit=not a.no_implicit)
         csv = open(os.path.join(a.out, "beam.csv"), "w")
         csv.write("time,tip_x,tip_y,tip_angle\n")
-        substeps = 0
+        substeps = correctors = 0
         while True:
             stage, step, sc, loads = p.next()
             if stage == pb.COMMIT:
@@ -505,7 +539,8 @@ def main(argv=None):
                         t, step, sc.stop_reason, substeps))
                     break
                 continue
-            # PREDICT or CORRECT: restart from the committed state t^n.
+            # PREDICT or CORRECT (each iteration of an implicit one): restart from the committed
+            # state t^n; the answer of the last CORRECT before the COMMIT is what commits.
             tau = 0.5 * sc.dt if stage == pb.PREDICT else sc.dt
             fp = np.asarray(loads.force, dtype=float).reshape(n, dim)
             if p.load_kind == pb.PER_AREA:
@@ -514,6 +549,7 @@ def main(argv=None):
                                           tick=p.heartbeat_if_due)
             substeps += ns
             if stage == pb.CORRECT:
+                correctors += 1
                 I_load = I_load_c + tau * fp.sum(axis=0)
                 I_reac = I_reac_c + reac
             p.send_state(state_message(beam, x, v, sc.time + tau))
@@ -525,7 +561,8 @@ def main(argv=None):
             json.dump({"momentum": P.tolist(), "load_impulse": I_load_c.tolist(),
                        "reaction_impulse": I_reac_c.tolist(),
                        "balance_error": (P - I_load_c - I_reac_c).tolist(),
-                       "rejected_messages": p.rejected, "substeps": substeps}, f, indent=1)
+                       "rejected_messages": p.rejected, "substeps": substeps,
+                       "correctors": correctors, "implicit": p.implicit}, f, indent=1)
         p.close()
         return 0
     except CouplingError as err:

@@ -6,6 +6,11 @@ protocol version, replayed sequence, a message from a non-coupler sender, the wr
 the stage; then it must still complete a step (PREDICT/CORRECT restart from the committed state:
 the two states differ only by the step length), and a fatal Error makes it exit 3.
 A silent coupler makes it exit 3 within the heartbeat timeout (second test).
+Implicit coupling (HandshakeReply.implicit_coupling): two CORRECT iterations with different
+loads; the second answer must equal, bit for bit, a fresh beam's first CORRECT under those loads
+(each iteration restarts from t^n), and the step committed after them must be the last one (the
+next PREDICT equals the fresh beam's). StepControl.iteration = 1 in an explicitly coupled run,
+or in a PREDICT order, is refused with an Error naming the field and the beam exits 3.
 """
 import os
 import subprocess
@@ -72,14 +77,16 @@ def start_beam(tmp, ep):
                             stderr=subprocess.PIPE, text=True)
 
 
-def setup(c):
+def setup(c, implicit=False):
     h = c.recv()
     assert h.HasField("handshake") and h.handshake.interface_count == 8, h
+    assert "coupling.implicit" in h.handshake.capabilities, h
 
     def reply(e):
         r = e.handshake_reply
         r.accepted, r.heartbeat_interval, r.heartbeat_timeout = True, 0.05, 0.6
         r.load_kind = pb.PER_PARTICLE
+        r.implicit_coupling = implicit
     c.send(reply, 0, pb.SETUP)
     d, s, p = c.recv(), c.recv(), c.recv()
     assert d.HasField("interface_definition") and s.HasField("interface_state")
@@ -94,10 +101,33 @@ def loads(n, fy):
     return fill
 
 
-def control(t, dt, stop=False):
+def control(t, dt, stop=False, iteration=0):
     def fill(e):
         e.step_control.time, e.step_control.dt, e.step_control.stop = t, dt, stop
+        e.step_control.iteration = iteration
     return fill
+
+
+def stage(c, n, fy, step, st, t=0.0, dt=1e-3, iteration=0):
+    """Loads fy per particle + the order of (step, st); returns the beam's InterfaceState."""
+    c.send(loads(n, fy), step, st)
+    c.send(control(t, dt, iteration=iteration), step, st)
+    e = c.recv()
+    assert e.HasField("interface_state") and (e.step, e.stage) == (step, st), e
+    return e.interface_state
+
+
+def state_values(s):
+    return list(s.position) + list(s.velocity) + list(s.normal)
+
+
+def stop_beam(b, c):
+    if b.poll() is None:
+        b.kill()
+        b.wait()
+    b.stderr.close()
+    c.sock.close(linger=0)
+    c.ctx.term()
 
 
 class BadMessages(unittest.TestCase):
@@ -173,6 +203,71 @@ class BadMessages(unittest.TestCase):
                 if b.poll() is None:
                     b.kill()
                     b.wait()
+
+
+class ImplicitCoupling(unittest.TestCase):
+    FY_P, FY_A, FY_B = 1e-3, 2e-3, -1e-3  # N per particle: PREDICT, iteration 0, iteration 1
+
+    def run_beam(self, tmp, name, correct_loads):
+        """One beam: step 1 PREDICT, CORRECT once per entry of correct_loads (iterations 0, 1,
+        ...), COMMIT, then the PREDICT of step 2. Returns the CORRECT answers and that PREDICT."""
+        d = os.path.join(tmp, name)
+        os.makedirs(d)
+        c = FakeCoupler(d)
+        b = start_beam(d, c.ep)
+        try:
+            n = len(setup(c, implicit=True).id)
+            stage(c, n, self.FY_P, 1, pb.PREDICT)
+            answers = [stage(c, n, fy, 1, pb.CORRECT, iteration=k)
+                       for k, fy in enumerate(correct_loads)]
+            c.send(control(0.0, 1e-3), 1, pb.COMMIT)
+            ack = c.recv()
+            self.assertTrue(ack.HasField("dt_proposal"), ack)
+            nxt = stage(c, n, self.FY_P, 2, pb.PREDICT, t=1e-3)
+            return answers, nxt
+        finally:
+            stop_beam(b, c)
+
+    def test_repeated_correct_restarts_from_committed_state(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            (s_a, s_b), next_1 = self.run_beam(tmp, "iterated", [self.FY_A, self.FY_B])
+            (fresh_b,), next_2 = self.run_beam(tmp, "fresh", [self.FY_B])
+            self.assertAlmostEqual(s_b.time, 1e-3)
+            # The loads matter (else the equalities below prove nothing): the tip moves apart.
+            self.assertGreater(abs(s_a.position[-1] - s_b.position[-1]), 1e-9)
+            # Iteration 1 from t^n, not from iteration 0's end: bit-identical to a first CORRECT.
+            self.assertEqual(state_values(s_b), state_values(fresh_b))
+            # The COMMIT took the last iteration: the next step starts from the same state.
+            self.assertEqual(state_values(next_1), state_values(next_2))
+
+    def refused(self, implicit, order_stage, words):
+        with tempfile.TemporaryDirectory() as tmp:
+            c = FakeCoupler(tmp)
+            b = start_beam(tmp, c.ep)
+            try:
+                n = len(setup(c, implicit=implicit).id)
+                if order_stage == pb.CORRECT:
+                    stage(c, n, self.FY_P, 1, pb.PREDICT)
+                c.send(loads(n, self.FY_P), 1, order_stage)
+                c.send(control(0.0, 1e-3, iteration=1), 1, order_stage)
+                e = c.recv()
+                self.assertTrue(e.HasField("error"), e)
+                self.assertFalse(e.error.fatal)
+                self.assertEqual(e.error.about, pb.COUPLER)
+                self.assertIn(words, e.error.reason)
+                rc = b.wait(timeout=5)
+                err = b.stderr.read()
+                self.assertEqual(rc, 3, err)
+                self.assertIn(words, err)
+            finally:
+                stop_beam(b, c)
+
+    def test_iteration_refused_in_explicit_run(self):
+        self.refused(False, pb.CORRECT,
+                     "step_control.iteration = 1 in a CORRECT order of an explicitly coupled run")
+
+    def test_iteration_refused_in_predict_order(self):
+        self.refused(True, pb.PREDICT, "step_control.iteration = 1 in a PREDICT order")
 
 
 if __name__ == "__main__":
