@@ -8,7 +8,10 @@ particles) and moves only across the x axis: M y'' = -K y + F_y, K = M (2 pi F)^
 y load of the fluid; the x load goes into the support. Each stage is integrated exactly from
 the committed state with the stage's loads held constant, so it proposes dt = +infinity.
 Needs pyzmq and the Python modules protoc generates from proto/ffsi/*.proto, found through
-$FFSI_PROTO_PYTHON. Writes DIR/body.csv: one row per committed step.
+$FFSI_PROTO_PYTHON. Writes DIR/body.csv: one row per committed step (the loads it was integrated
+under, the PREDICT loads, the number of correctors). Coupled implicitly (a case with
+coupling.iterations; it announces coupling.implicit) a CORRECT answer may be followed by loads
+for another CORRECT: it restarts from t^n again, as every stage does.
 --misbehave handshake-version | late-version | short-array | silence breaks the contract on
 purpose (version 2 in the Handshake / in the state of step 3; one particle short in the state
 of step 3; no message for 2 heartbeat limits + 1 s at step 3), to see the run end with the
@@ -68,9 +71,8 @@ class Link:
                    "run id '%s'" % e.run_id if e.run_id != self.run_id else
                    "sequence %d not after %d" % (e.sequence, self.last_seq)
                    if e.sequence <= self.last_seq else None)
-            if why:  # refuse it (Error fatal=false) and wait for a valid one
-                self.send(step, stage, lambda r: (setattr(r.error, "reason", why),
-                                                  setattr(r.error, "about", pb.COUPLER)))
+            if why:  # refuse it and wait for a valid one
+                self.refuse(step, stage, why)
                 continue
             self.last_seq, self.last_heard = e.sequence, time.monotonic()
             if e.HasField("error"):
@@ -79,13 +81,19 @@ class Link:
             if not e.HasField("heartbeat"):
                 return e
 
-    def expect(self, body, step, stage):
-        e = self.receive(step, stage)
-        if e.WhichOneof("body") != body or (e.step, e.stage) != (step, stage):
-            raise CouplingError("expected %s of step %d %s, got %s of step %d %s" % (
-                body, step, pb.Stage.Name(stage), e.WhichOneof("body"), e.step,
-                pb.Stage.Name(e.stage)))
-        return getattr(e, body)
+    def refuse(self, step, stage, why):
+        """Error fatal=false about the coupler's message: the coupler ends the run, naming it."""
+        self.send(step, stage, lambda r: (setattr(r.error, "reason", why),
+                                          setattr(r.error, "about", pb.COUPLER)))
+
+    def expect(self, step, *wanted):
+        """The next message, one of `wanted`: (body, stage) pairs of this step."""
+        e = self.receive(step, wanted[0][1])
+        if e.step != step or (e.WhichOneof("body"), e.stage) not in wanted:
+            raise CouplingError("expected %s of step %d, got %s of step %d %s" % (
+                " or ".join("%s %s" % (b, pb.Stage.Name(s)) for b, s in wanted), step,
+                e.WhichOneof("body"), e.step, pb.Stage.Name(e.stage)))
+        return e
 
 
 def plate(case):
@@ -118,7 +126,7 @@ def main():
     link = Link(os.environ["FFSI_COUPLING_ENDPOINT"], os.environ["FFSI_RUN_ID"])
     os.makedirs(a.out, exist_ok=True)
     out = open(os.path.join(a.out, "body.csv"), "w")
-    out.write("step,time,dt,y,v,load_x,load_y\n")
+    out.write("step,time,dt,y,v,load_x,load_y,predict_x,predict_y,correctors\n")
 
     def state(t, y, v, short=False):
         s = pb.InterfaceState(time=t)
@@ -131,15 +139,16 @@ def main():
     def hello(e):
         e.handshake.CopyFrom(pb.Handshake(
             role=pb.STRUCTURE, protocol_version=2 if bad == "handshake-version" else 1,
-            run_id=link.run_id, interface_count=n, dimension=2, program=PROGRAM))
+            run_id=link.run_id, interface_count=n, dimension=2, program=PROGRAM,
+            capabilities=["coupling.implicit"]))
 
     try:
         link.send(0, pb.SETUP, hello, version=2 if bad == "handshake-version" else 1)
-        reply = link.expect("handshake_reply", 0, pb.SETUP)
+        reply = link.expect(0, ("handshake_reply", pb.SETUP)).handshake_reply
         if not reply.accepted:
             raise CouplingError("coupler refused the handshake: " + reply.reason)
         link.hb_interval, link.hb_timeout = reply.heartbeat_interval, reply.heartbeat_timeout
-        per_area = reply.load_kind == pb.PER_AREA
+        per_area, implicit = reply.load_kind == pb.PER_AREA, reply.implicit_coupling
         link.send(0, pb.SETUP, lambda e: e.interface_definition.CopyFrom(pb.InterfaceDefinition(
             reference_position=[c for p in ref for c in p], area=[area] * n,
             thickness=[0.01 * area] * n, id=range(n),
@@ -147,35 +156,49 @@ def main():
         link.send(0, pb.SETUP, state(0.0, 0.0, 0.0))
         link.send(0, pb.SETUP, lambda e: setattr(e.dt_proposal, "dt", math.inf))
         y = v = 0.0  # committed state t^n
-        step = 1
+        step, stage, k = 1, pb.PREDICT, 0
         while True:
-            for stage in (pb.PREDICT, pb.CORRECT):
-                loads = link.expect("interface_loads", step, stage)
-                order = link.expect("step_control", step, stage)
-                if len(loads.force) != 2 * n:
-                    raise CouplingError("interface_loads.force has %d values, expected %d" %
-                                        (len(loads.force), 2 * n))
-                scale = area if per_area else 1.0
-                fx, fy = (sum(loads.force[k::2]) * scale for k in (0, 1))
-                tau = order.dt / 2 if stage == pb.PREDICT else order.dt
-                y1, v1 = advance(y, v, w, fy / (a.mass * w * w), tau)  # restored: from t^n
-                if step == 3 and stage == pb.PREDICT and bad == "silence":
-                    time.sleep(2 * link.hb_timeout + 1)
-                version = 2 if step == 3 and bad == "late-version" else 1
-                short = step == 3 and bad == "short-array"
-                link.send(step, stage, state(order.time + tau, y1, v1, short), version)
-            order = link.expect("step_control", step, pb.COMMIT)
-            y, v = y1, v1
-            if not (math.isfinite(y) and math.isfinite(v)):
-                raise RuntimeError("the plate's motion is not finite at step %d" % step)
-            out.write("%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n" % (
-                step, order.time + order.dt, order.dt, y, v, fx, fy))
-            link.send(step, pb.COMMIT, lambda e: setattr(e.dt_proposal, "dt", math.inf))
-            if order.stop:
-                print("structure: stopped at step %d: %s" % (step, order.stop_reason),
-                      file=sys.stderr)
-                return 0
-            step += 1
+            # After a CORRECT answer: the COMMIT or, coupled implicitly, loads for another CORRECT.
+            wanted = ([("interface_loads", stage)] if stage != pb.COMMIT else
+                      [("step_control", pb.COMMIT)] + [("interface_loads", pb.CORRECT)] * implicit)
+            e = link.expect(step, *wanted)
+            if e.HasField("step_control"):  # COMMIT
+                order, y, v = e.step_control, y1, v1
+                if not (math.isfinite(y) and math.isfinite(v)):
+                    raise RuntimeError("the plate's motion is not finite at step %d" % step)
+                out.write("%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%d\n" % (
+                    step, order.time + order.dt, order.dt, y, v, fx, fy, px, py, k))
+                link.send(step, pb.COMMIT, lambda e: setattr(e.dt_proposal, "dt", math.inf))
+                if order.stop:
+                    print("structure: stopped at step %d: %s" % (step, order.stop_reason),
+                          file=sys.stderr)
+                    return 0
+                step, stage, k = step + 1, pb.PREDICT, 0
+                continue
+            stage, loads = e.stage, e.interface_loads
+            order = link.expect(step, ("step_control", stage)).step_control
+            if order.iteration and not (implicit and stage == pb.CORRECT):
+                why = "step_control.iteration = %d in a %s order%s" % (
+                    order.iteration, pb.Stage.Name(stage), "" if implicit else
+                    " of an explicitly coupled run")
+                link.refuse(step, stage, why)
+                raise CouplingError(why)
+            if len(loads.force) != 2 * n:
+                raise CouplingError("interface_loads.force has %d values, expected %d" %
+                                    (len(loads.force), 2 * n))
+            scale = area if per_area else 1.0
+            fx, fy = (sum(loads.force[c::2]) * scale for c in (0, 1))
+            tau = order.dt / 2 if stage == pb.PREDICT else order.dt
+            y1, v1 = advance(y, v, w, fy / (a.mass * w * w), tau)  # restored: from t^n
+            if step == 3 and stage == pb.PREDICT and bad == "silence":
+                time.sleep(2 * link.hb_timeout + 1)
+            version = 2 if step == 3 and bad == "late-version" else 1
+            short = step == 3 and bad == "short-array"
+            link.send(step, stage, state(order.time + tau, y1, v1, short), version)
+            if stage == pb.PREDICT:
+                px, py, stage = fx, fy, pb.CORRECT
+            else:
+                stage, k = pb.COMMIT, k + 1
     except CouplingError as err:
         print("structure: %s" % err, file=sys.stderr)
         return 3

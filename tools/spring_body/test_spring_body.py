@@ -6,7 +6,15 @@ fluid and coupler through `ffsi run --structure` on plate_on_spring.case (L/dx =
     the impulse of the loads the plate received, sum_n dt_n F^n, equals the impulse of the
     interface reaction the fluid computed (fluid/filament_series.csv cd, cl times
     q = rho U0^2 L / 2 = 0.5), per axis, to TOL;
- 2. the three misbehaviours (--misbehave): wrong protocol version in the Handshake and in a
+ 2. coupled implicitly: the same case with a coupling.iterations block (IQN-ILS, tolerance
+    1e-4) and a light plate (--mass 0.01, lambda = 0.01): the run completes, steps iterate
+    (coupling_steps.csv iterations >= 2, residual <= tolerance, the plate's correctors per step
+    = the coupler's), and the loads balance: the plate integrates each step under
+    (f^n + f^{n+1}) / 2, f^n its PREDICT loads, f^{n+1} the fluid's last end-of-step loads (the
+    series' cd, cl), so sum_n dt_n F_plate^n = sum_n dt_n (P^n + F_pair^n) / 2 to TOL; and
+    P^{n+1} = F_pair^n (next PREDICT at the committed wall, end loads at the last trial wall:
+    apart by the residual) to TOL_NEXT of max |F|;
+ 3. the three misbehaviours (--misbehave): wrong protocol version in the Handshake and in a
     later message, an array one particle short, silence past the heartbeat limit: each ends the
     run within its time limit, with the named error in the launcher's message and in all three
     logs, and the launcher's exit status (4 for the refused Handshake, 3 for the others).
@@ -29,6 +37,11 @@ HEARTBEAT_TIMEOUT = 1.5  # the case's coupling.heartbeat_timeout
 # impulse of |F| (test_real_coupled.py gives the reasoning). A lost or doubled stage fails by
 # far more (>= 1e-2).
 TOL = 1e-6
+ITERATIONS = "iterations { acceleration: IQN_ILS tolerance: 1e-4 }"
+# The wall the fluid's end-of-step loads saw and the committed one differ by the converged
+# residual (<= 1e-4 of the step's motion): measured 9e-6 of max |F|. Loads of another step (a
+# row shifted) differ by >= 5e-2.
+TOL_NEXT = 1e-4
 # name: (launcher status, words in every log, time limit in s). The silent plate
 # sleeps 2 heartbeat limits + 1 s, then reads why the run ended; the others end at once.
 MISBEHAVIOURS = {
@@ -40,14 +53,14 @@ MISBEHAVIOURS = {
 }
 
 
-def run(build, out, *extra):
+def run(build, out, *extra, case=CASE):
     env = dict(os.environ, FFSI_PROTO_PYTHON=os.path.join(build, "python"), OMP_NUM_THREADS="1",
                OMP_WAIT_POLICY="passive")
     for k in ("FFSI_COUPLING_ENDPOINT", "FFSI_RUN_ID", "FFSI_SHELL_EXE", "FFSI_FLUID_EXE"):
         env.pop(k, None)
     body = "/usr/bin/python3 " + os.path.join(HERE, "spring_body.py")
     t0 = time.time()
-    p = subprocess.run([os.path.join(build, "bin", "ffsi"), "run", CASE, "--out", out,
+    p = subprocess.run([os.path.join(build, "bin", "ffsi"), "run", case, "--out", out,
                         "--structure", " ".join((body,) + extra)], env=env,
                        stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=120)
     return p.returncode, p.stdout, time.time() - t0
@@ -60,10 +73,15 @@ def column(path, name):
     return [float(r[key]) for r in rows]
 
 
-def coupled(build, out):
-    d = os.path.join(out, "coupled")
-    rc, text, took = run(build, d)
-    print("coupled run: exit %d in %.1f s" % (rc, took))
+def coupled(build, out, implicit=False):
+    d = os.path.join(out, "implicit" if implicit else "coupled")
+    case, extra = CASE, ()
+    if implicit:
+        case, extra = d + ".case", ("--mass", "0.01")
+        with open(CASE) as f, open(case, "w") as g:
+            g.write(f.read().replace("coupling {", "coupling {\n  " + ITERATIONS, 1))
+    rc, text, took = run(build, d, *extra, case=case)
+    print("%s run: exit %d in %.1f s" % ("implicit" if implicit else "coupled", rc, took))
     if rc != 0 or "exit status: coupler 0, fluid 0, shell 0" not in text:
         print(text[-3000:])
         return False
@@ -78,9 +96,25 @@ def coupled(build, out):
     dt_fluid, dt_body = column(series, "dt"), column(body, "dt")
     same_dt = len(dt_fluid) == STEPS and dt_fluid == dt_body
     ok &= same_dt
+    if implicit:
+        steps = os.path.join(d, "coupling_steps.csv")
+        its, res = column(steps, "iterations"), column(steps, "residual")
+        good = (len(its) == STEPS and min(its) >= 2 and max(res) <= 1e-4 and
+                column(body, "correctors") == its)
+        ok &= good
+        print("iterations: mean %.2f, max %d, min %d, residual max %.3g %s" % (
+            sum(its) / len(its), max(its), min(its), max(res), "ok" if good else "FAIL"))
     for axis, coefficient in (("x", "cd"), ("y", "cl")):
         fluid = [0.5 * c for c in column(series, coefficient)]
         plate = column(body, "load_" + axis)
+        if implicit:
+            predict = column(body, "predict_" + axis)
+            nxt = max(abs(p - f) for p, f in zip(predict[1:], fluid)) / max(map(abs, fluid))
+            good = nxt <= TOL_NEXT
+            ok &= good
+            print("PREDICT %s of step n+1 vs the fluid's end loads of step n: %.3g of max |F| "
+                  "(<= %g) %s" % (axis, nxt, TOL_NEXT, "ok" if good else "FAIL"))
+            fluid = [0.5 * (p + f) for p, f in zip(predict, fluid)]
         i_fluid = sum(f * h for f, h in zip(fluid, dt_fluid))
         i_plate = sum(f * h for f, h in zip(plate, dt_body))
         scale = sum(abs(f) * h for f, h in zip(fluid, dt_fluid))
@@ -118,6 +152,7 @@ def main():
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     ok = coupled(build, out)
+    ok &= coupled(build, out, implicit=True)
     for name in MISBEHAVIOURS:
         ok &= misbehaviour(build, out, name)
     print("PASS" if ok else "FAIL")
