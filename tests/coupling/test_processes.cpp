@@ -102,8 +102,15 @@ TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
     EXPECT_GT(std::abs(I[k]), 0.01);
     EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
   }
-  std::printf("implicit stand-ins: %d steps, %.2f correctors per step, impulse %.17g %.17g\n", rows,
-              double(total) / rows, I[0], I[1]);
+  // The last CORRECT's loads were evaluated at the trial end state, which the committed state
+  // equals up to the residual (loads at the mid-step state miss by 1e-2: the explicit run's gap).
+  auto gap = numbers(a + "/fluid/fluid_commit_gap.txt");
+  ASSERT_EQ(gap.size(), 1u);
+  EXPECT_LT(gap[0], 1e-6);
+  std::printf(
+      "implicit stand-ins: %d steps, %.2f correctors per step, impulse %.17g %.17g, "
+      "last CORRECT loads vs committed state %.3g\n",
+      rows, double(total) / rows, I[0], I[1], gap[0]);
 }
 
 // A case that couples implicitly refuses a participant that does not announce

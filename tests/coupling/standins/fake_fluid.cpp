@@ -4,11 +4,15 @@
 // implicitly, the trial end state t^{n+1} of each CORRECT iteration (docs/protocol.md). It
 // records the impulse it handed out, sum over steps of dt x the loads the structure integrates
 // over the full step: the corrector's f^{n+1/2} (explicit), or the trapezoidal mean
-// (f^n + f^{n+1}) / 2 of the PREDICT and the last (committed) CORRECT loads (implicit). Knobs:
+// (f^n + f^{n+1}) / 2 of the PREDICT and the last (committed) CORRECT loads (implicit), and, in
+// fluid_commit_gap.txt, the largest |last CORRECT load - load at the committed state| over the
+// run relative to the largest load: about the converged residual when coupled implicitly. Knobs:
 // FFSI_STANDIN_DT (1e-3 s), FFSI_STANDIN_STAGE_SLEEP (s slept before answering each PREDICT/CORRECT
 // order, default 0: a slow solver), FFSI_STANDIN_HANG_STEP (at this step it sleeps an hour before
 // answering: a hung solver whose heartbeat thread still runs; default -1 = never).
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <fstream>
 #include <thread>
 #include <vector>
@@ -32,6 +36,10 @@ int main(int argc, char** argv) {
     const auto& def = p.initialize_fluid(dt0);
     const int n = def.id_size();
     std::vector<double> impulse(d, 0.0), f_predict, f_correct;
+    double gap = 0, f_max = 0;
+    auto load = [&](const InterfaceState& s, int j, int a) {
+      return F0[a] - kf * (s.position(j) - def.reference_position(j)) - cd * s.velocity(j);
+    };
     out.open(args.out + "/fluid.csv");
     out.precision(17);
     for (;;) {
@@ -44,6 +52,8 @@ int main(int argc, char** argv) {
             const double f =
                 p.implicit_coupling() ? 0.5 * (f_predict[j] + f_correct[j]) : f_correct[j];
             impulse[a] += cmd.dt * f * (p.load_kind() == PER_AREA ? def.area(i) : 1.0);
+            gap = std::max(gap, std::abs(f_correct[j] - load(p.state(), j, a)));
+            f_max = std::max(f_max, std::abs(f_correct[j]));
           }
         if (cmd.write_output) {
           out << cmd.target_time();
@@ -62,11 +72,7 @@ int main(int argc, char** argv) {
       InterfaceLoads l;
       l.set_time(s.time());
       for (int i = 0; i < n; ++i)
-        for (int a = 0; a < d; ++a) {
-          int j = i * d + a;
-          l.add_force(F0[a] - kf * (s.position(j) - def.reference_position(j)) -
-                      cd * s.velocity(j));
-        }
+        for (int a = 0; a < d; ++a) l.add_force(load(s, i * d + a, a));
       // A repeated CORRECT replaces the last one: the COMMIT counts only the committed loads.
       (cmd.stage == PREDICT ? f_predict : f_correct).assign(l.force().begin(), l.force().end());
       p.send_loads(std::move(l));
@@ -74,6 +80,7 @@ int main(int argc, char** argv) {
     std::ofstream mom(args.out + "/fluid_impulse.txt");
     mom.precision(17);
     for (double q : impulse) mom << q << '\n';
+    std::ofstream(args.out + "/fluid_commit_gap.txt") << gap / f_max << '\n';
     p.finalize();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "standin-fluid: %s\n", e.what());
