@@ -2,7 +2,10 @@
 """The replacement structure of docs/replace-structure.md (spring_body.py) coupled to the real
 fluid and coupler through `ffsi run --structure` on plate_on_spring.case (L/dx = 8, 60 steps):
 
- 1. the run: all three exit 0 and the launcher says so; the plate moves (finite, |y| > 1e-4 m);
+ 1. the run: all three exit 0 and the launcher says so; the plate moves (finite, |y| > 1e-4 m)
+    under the loads it records: body.csv's y, v replayed step by step with the exact solution
+    of M y'' = -K y + F_y under its load_y, to 1e-12 of max |y| (so the balance below is about
+    the loads the plate integrated, not only the ones it received);
     the impulse of the loads the plate received, sum_n dt_n F^n, equals the impulse of the
     interface reaction the fluid computed (fluid/filament_series.csv cd, cl times
     q = rho U0^2 L / 2 = 0.5), per axis, to TOL;
@@ -73,11 +76,21 @@ def column(path, name):
     return [float(r[key]) for r in rows]
 
 
+def replayed(body, mass, frequency=0.5):
+    """Largest |y, v dt| difference of body.csv from its own loads replayed exactly."""
+    w, y0, v0, worst = 2 * math.pi * frequency, 0.0, 0.0, 0.0
+    for dt, y, v, f in zip(*(column(body, k) for k in ("dt", "y", "v", "load_y"))):
+        c, s, e = math.cos(w * dt), math.sin(w * dt), y0 - f / (mass * w * w)
+        y1, v1 = f / (mass * w * w) + e * c + v0 / w * s, -e * w * s + v0 * c
+        worst, y0, v0 = max(worst, abs(y1 - y), abs(v1 - v) * dt), y, v
+    return worst
+
+
 def coupled(build, out, implicit=False):
     d = os.path.join(out, "implicit" if implicit else "coupled")
-    case, extra = CASE, ()
+    case, extra, mass = CASE, (), 1.5  # spring_body.py's default mass
     if implicit:
-        case, extra = d + ".case", ("--mass", "0.01")
+        case, extra, mass = d + ".case", ("--mass", "0.01"), 0.01
         with open(CASE) as f, open(case, "w") as g:
             g.write(f.read().replace("coupling {", "coupling {\n  " + ITERATIONS, 1))
     rc, text, took = run(build, d, *extra, case=case)
@@ -89,9 +102,11 @@ def coupled(build, out, implicit=False):
     body = os.path.join(d, "shell", "body.csv")
     y = column(body, "y")
     moved = len(y) == STEPS and all(math.isfinite(v) for v in y) and max(map(abs, y)) > 1e-4
+    replay = replayed(body, mass) / max(map(abs, y))
+    moved &= replay <= 1e-12
     ok &= moved
-    print("plate motion: %d rows, max |y| %.4g m %s" % (len(y), max(map(abs, y)), "ok" if moved
-                                                         else "FAIL"))
+    print("plate motion: %d rows, max |y| %.4g m, replayed from its loads to %.3g of it %s" % (
+        len(y), max(map(abs, y)), replay, "ok" if moved else "FAIL"))
     series = os.path.join(d, "fluid", "filament_series.csv")
     dt_fluid, dt_body = column(series, "dt"), column(body, "dt")
     same_dt = len(dt_fluid) == STEPS and dt_fluid == dt_body
