@@ -31,8 +31,8 @@ foreach(t static frequency coupled protocol curve implicit)
   set_tests_properties(python_beam.${t} PROPERTIES LABELS ${lbl} TIMEOUT 60
     ENVIRONMENT "FFSI_BINARY_DIR=${CMAKE_BINARY_DIR};FFSI_PROTO_PYTHON=${CMAKE_BINARY_DIR}/python")
 endforeach()
-# issue 18 item 3: the beam coupled implicitly, with the stand-in and the real fluid (~25 s: seven
-# runs, four of them with ffsi-fluid), and refused without the capability.
+# issue 18 item 3: the beam coupled implicitly, with the stand-in and the real fluid (filament_light
+# included; ~25-40 s: eight runs, five of them with ffsi-fluid), and refused without the capability.
 set_tests_properties(python_beam.implicit PROPERTIES TIMEOUT 300)
 
 # issue 6: the real solvers coupled (tiny filament, ~2 s): interface momentum balance of the

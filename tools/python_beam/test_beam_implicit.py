@@ -22,7 +22,11 @@
       filament run of docs/python_beam.md). Coupled implicitly that difference must stay the
       models': the implicit beam-shell difference within 1 % of E of the explicit one
       (measured: 1e-5 L apart).
- 3. The beam with --no-implicit (no coupling.implicit in its Handshake) on the implicit case:
+ 3. The real fluid on cases/validation/filament_light.case (lambda = 0.03, IQN-ILS, tolerance
+    1e-3), where the explicit scheme stops at t = 1.21 (coupling.light_structure_explicit_fails):
+    the beam reaches t U0/L = 2 with fewer than 4 correctors per step on average (the
+    validation's bar; measured 2.73, ffsi-shell 3.0).
+ 4. The beam with --no-implicit (no coupling.implicit in its Handshake) on the implicit case:
     refused at the handshake, the reason naming the capability in the launcher's message and
     in the coupler's and the beam's logs; all three exit nonzero (launcher 4) within 10 s.
 Needs FFSI_BINARY_DIR (ctest sets it) with bin/ffsi, ffsi-run, ffsi-coupler, ffsi-fluid,
@@ -172,6 +176,19 @@ class ImplicitBeam(unittest.TestCase):
                   abs(models_imp - models_exp) / excursion))
         self.assertLess(schemes, 0.01 * excursion)
         self.assertLess(abs(models_imp - models_exp), 0.01 * excursion)
+
+    def test_light_filament_where_explicit_fails(self):
+        case = os.path.join(ROOT, "cases", "validation", "filament_light.case")
+        out = os.path.join(self.tmp, "light")
+        rc, text, took = launch(case, out, BEAM)
+        self.assertEqual(rc, 0, text[-3000:])
+        s = columns(os.path.join(out, "coupling_steps.csv"))
+        it = s["iterations"]
+        print("filament_light: t = %g in %d steps, %.1f s, correctors per step mean %.2f, max %d"
+              % (s["time"][-1], len(it), took, sum(it) / len(it), max(it)))
+        self.assertAlmostEqual(s["time"][-1], 2.0, delta=1e-9)
+        self.assertLess(sum(it) / len(it), 4)
+        self.assertLessEqual(max(s["residual"]), 1e-3)
 
     def test_beam_without_capability_is_refused(self):
         case = self.write("implicit.case", implicit_case(
