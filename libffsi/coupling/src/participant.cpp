@@ -247,7 +247,7 @@ Command Participant::next() {
                                         Envelope::kInterfaceState, CORRECT)
                      : receive_expected(Envelope::kInterfaceState, step, at);
     if (auto bad = check_state(s.interface_state(), count_, cfg_.dimension))
-      throw CouplingError(std::string("fluid: invalid ") + what + ": " + *bad);
+      refuse(std::string("fluid: invalid ") + what + ": " + *bad);
     into = s.interface_state();
     return s.stage();
   };
@@ -259,7 +259,7 @@ Command Participant::next() {
   if (!fluid && stage != COMMIT) {
     Envelope l = receive_expected(Envelope::kInterfaceLoads, step, stage);
     if (auto bad = check_loads(l.interface_loads(), count_, cfg_.dimension, load_kind_))
-      throw CouplingError("structure: invalid interface loads: " + *bad);
+      refuse("structure: invalid interface loads: " + *bad);
     loads_ = l.interface_loads();
   }
   if (!fluid && maybe_again) {
@@ -268,7 +268,7 @@ Command Participant::next() {
         receive_expected(Envelope::kStepControl, step, COMMIT, Envelope::kInterfaceLoads, CORRECT);
     if (e.has_interface_loads()) {
       if (auto bad = check_loads(e.interface_loads(), count_, cfg_.dimension, load_kind_))
-        throw CouplingError("structure: invalid interface loads: " + *bad);
+        refuse("structure: invalid interface loads: " + *bad);
       loads_ = e.interface_loads();
       stage = CORRECT;
     } else {
@@ -279,11 +279,21 @@ Command Participant::next() {
   return command_from(c, step, stage);
 }
 
+void Participant::refuse(const std::string& why) {
+  // Told before the throw: the coupler then ends the run at once with this reason instead of
+  // waiting for the heartbeat limit of a participant that has left.
+  Envelope err;
+  err.mutable_error()->set_reason(why);
+  err.mutable_error()->set_about(COUPLER);
+  send(err, step_, stage_, true);
+  throw CouplingError(why);
+}
+
 Command Participant::command_from(const Envelope& c, int64_t step, Stage stage) {
   const auto& sc = c.step_control();
   if (!(sc.dt() > 0) || !std::isfinite(sc.dt()))
-    throw CouplingError(std::string(role_name(cfg_.role)) + ": step_control.dt = " +
-                        std::to_string(sc.dt()) + " is not a positive step");
+    refuse(std::string(role_name(cfg_.role)) + ": step_control.dt = " + std::to_string(sc.dt()) +
+           " is not a positive step");
   step_ = step;
   stage_ = stage;
   Command cmd;
@@ -297,9 +307,9 @@ Command Participant::command_from(const Envelope& c, int64_t step, Stage stage) 
   cmd.stop_reason = sc.stop_reason();
   cmd.iteration = static_cast<int>(sc.iteration());
   if (cmd.iteration != 0 && (stage != CORRECT || !implicit_))
-    throw CouplingError(std::string(role_name(cfg_.role)) + ": step_control.iteration = " +
-                        std::to_string(cmd.iteration) + " in a " + stage_name(stage) +
-                        (implicit_ ? " order" : " order of an explicitly coupled run"));
+    refuse(std::string(role_name(cfg_.role)) +
+           ": step_control.iteration = " + std::to_string(cmd.iteration) + " in a " +
+           stage_name(stage) + (implicit_ ? " order" : " order of an explicitly coupled run"));
   return cmd;
 }
 

@@ -114,6 +114,8 @@ class Participant {
   // CORRECT, another CORRECT or the COMMIT).
   Envelope receive_expected(Envelope::BodyCase body, int64_t step, Stage stage,
                             Envelope::BodyCase alt_body, Stage alt_stage);
+  // Refuses the coupler's last message: a non-fatal Error naming why, then CouplingError.
+  [[noreturn]] void refuse(const std::string& why);
   // The Command of an accepted StepControl (its checks; the stage and step become current).
   Command command_from(const Envelope& c, int64_t step, Stage stage);
   void heartbeat_loop();
