@@ -318,6 +318,7 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loa
       if (it.on_non_convergence() == casefile::CouplingSection::Iterations::ACCEPT) {
         // The step's columns describe a map the accelerator failed on: not kept for reuse.
         std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n", what.c_str());
+        ++unconverged_steps_;
         return out;
       }
       abort(what, COUPLER);
@@ -542,8 +543,11 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     if (stop) {
       if (accelerator_) {
         const long long steps = step_ - (restarting ? o_.restart_step : 0);
-        std::fprintf(stderr, "coupler: correctors per step: mean %.3f, max %d (%lld steps)\n",
-                     double(iterations_total_) / double(steps), iterations_max_, steps);
+        std::fprintf(stderr,
+                     "coupler: correctors per step: mean %.3f, max %d (%lld steps, %lld "
+                     "committed without converging)\n",
+                     double(iterations_total_) / double(steps), iterations_max_, steps,
+                     unconverged_steps_);
       }
       std::fprintf(stderr, "coupler: stopped at step %lld, t=%.9g: %s\n", (long long)step_, t,
                    sc->stop_reason().c_str());

@@ -123,6 +123,7 @@ class Coupler {
   double residual_ = 0;
   long long iterations_total_ = 0;
   int iterations_max_ = 0;
+  long long unconverged_steps_ = 0;  // committed by on_non_convergence: ACCEPT
 };
 
 }  // namespace ffsi::coupling
