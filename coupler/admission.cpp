@@ -76,7 +76,15 @@ void Coupler::tell_late_joiners(const std::string& reason) {
     return (fluid_.identity.empty() && !fluid_.told) ||
            (structure_.identity.empty() && !structure_.told);
   };
-  while (pending() && since(started_) < o_.section.connect_timeout()) {
+  // Said now, not only on exit: the launcher reads it should it stop this wait (ffsi run).
+  if (pending())
+    std::fprintf(stderr,
+                 "coupler: run aborted: %s; telling a participant that has not joined yet, for up "
+                 "to the connect timeout\n",
+                 reason.c_str());
+  // A stop signal (the launcher's, once a participant process has exited) ends the wait.
+  while (pending() && since(started_) < o_.section.connect_timeout() &&
+         !(stop_requested_ && *stop_requested_)) {
     zmq::pollitem_t item{sock_.handle(), 0, ZMQ_POLLIN, 0};
     poll_retrying(&item, 1, std::chrono::milliseconds(100));
     zmq::message_t id, payload;

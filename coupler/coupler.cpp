@@ -286,6 +286,7 @@ void Coupler::write_checkpoint(double t, double next_write, double dt_f, double 
 }
 
 void Coupler::run(const std::atomic<bool>& stop_requested) {
+  stop_requested_ = &stop_requested;
   const auto& s = o_.section;
   double t = 0;
   double next_write = o_.field_interval;

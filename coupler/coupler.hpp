@@ -106,6 +106,7 @@ class Coupler {
   Stage stage_ = SETUP;
   double saved_dt_f_ = 0;  // the fluid's proposal at the checkpoint restarted from
   std::chrono::steady_clock::time_point last_checkpoint_;
+  const std::atomic<bool>* stop_requested_ = nullptr;  // run()'s flag (SIGINT / SIGTERM)
 };
 
 }  // namespace ffsi::coupling

@@ -400,3 +400,44 @@ TEST(CoupledRun, CtrlCThroughTheLauncherStopsCleanly) {
   EXPECT_NE(slurp(d + "/coupler.log").find("stopped by signal"), std::string::npos)
       << slurp(d + "/coupler.log");
 }
+
+// A participant that exits nonzero before its Handshake (here a structure command that fails at
+// once) ends the run within seconds, not at the coupler's connect timeout (10 s in
+// standin.case): the launcher sees the exit, gives the coupler 2 s to end the run itself, then
+// stops the others, and names the process that failed, with its status and last words. Before,
+// the run ended only when the coupler gave up waiting ("did not connect", exit 3, after 10 s).
+TEST(CoupledRun, ParticipantDyingBeforeItsHandshakeEndsTheRunAtOnce) {
+  std::string d = fresh_dir("early-death");
+  Env env{{"FFSI_COUPLER_EXE", bin("ffsi-coupler")}, {"FFSI_FLUID_EXE", bin("ffsi-standin-fluid")}};
+  auto t0 = Clock::now();
+  pid_t l = spawn({bin("ffsi-run"), data("standin.case"), "--out", d, "--structure",
+                   "echo 'structure: cannot read the mesh' >&2; exit 1"},
+                  d + ".log", env);
+  const int rc = wait_for(l, 30);
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  const std::string log = slurp(d + ".log");
+  EXPECT_EQ(rc, 1) << log;
+  EXPECT_LT(took, 7.0) << log;  // 2 s for the coupler + 2 s SIGTERM grace + start-up
+  EXPECT_NE(log.find("ffsi run: shell exited with status 1: structure: cannot read the mesh"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("the coupler did not end the run within 2 s: stopping coupler, fluid"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("first to fail: shell (status 1): structure: cannot read the mesh"),
+            std::string::npos)
+      << log;
+  EXPECT_NE(log.find("exit status: coupler "), std::string::npos) << log;
+  EXPECT_EQ(log.find("did not connect"), std::string::npos) << log;
+  EXPECT_EQ(slurp(d + "/coupler.log").find("did not connect"), std::string::npos)
+      << slurp(d + "/coupler.log");
+  // The stopped processes' logs say why they ended.
+  for (const char* who : {"coupler", "fluid"}) {
+    const std::string wlog = slurp(d + "/" + who + ".log");
+    const auto at = wlog.find(std::string("ffsi run: stopped ") + who + " (exit ");
+    EXPECT_NE(at, std::string::npos) << wlog;
+    EXPECT_NE(wlog.find("because shell exited with status 1 before the run ended", at),
+              std::string::npos)
+        << wlog;
+  }
+}

@@ -40,6 +40,11 @@ void on_sigint(int) {
 
 using ffsi::driver::Child;
 
+// After a participant fails: how long the coupler may take to end the run itself (it does
+// within a second when it refused the participant), and how long any process gets to exit
+// after SIGTERM before SIGKILL.
+constexpr double kCouplerGrace = 2, kTermGrace = 2;
+
 std::string env_or(const char* name, const std::string& def) {
   const char* v = std::getenv(name);
   return v && *v ? v : def;
@@ -106,8 +111,10 @@ void usage(FILE* to) {
       "  --restart DIR        resume the run in DIR from its last complete checkpoint\n"
       "Participants get FFSI_RUN_ID, FFSI_COUPLING_ENDPOINT and FFSI_CHECKPOINT_DIR (and\n"
       "FFSI_RESTART_STEP on --restart) in their environment; logs go to DIR/coupler.log,\n"
-      "DIR/fluid.log, DIR/shell.log. After the first failure the others get the heartbeat\n"
-      "timeout + 5 s to exit (the connect timeout + 5 s before the first step), then are killed.\n"
+      "DIR/fluid.log, DIR/shell.log. When a participant fails and the coupler has not ended\n"
+      "the run 2 s later, the launcher stops the others (SIGTERM, SIGKILL 2 s later). When the\n"
+      "coupler has ended it, the participants get the heartbeat timeout + 5 s to exit (the\n"
+      "connect timeout + 5 s before the first step), then are stopped the same way.\n"
       "Exit status: 0 done; 1 a process failed and the coupler gave no reason; 2 bad arguments\n"
       "or case; 3 the coupler aborted the run; 4 a participant was refused at its handshake;\n"
       "130 stopped by Ctrl-C. FFSI_COUPLER_EXE, FFSI_FLUID_EXE, FFSI_SHELL_EXE name other\n"
@@ -351,14 +358,20 @@ int ffsi_run_main(int argc, char** argv) {
                run_id.c_str(), endpoint.c_str(), out.c_str());
 
   using Clock = std::chrono::steady_clock;
+  const auto seconds_since = [](Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+  };
   double end_time = c.end_time(), t = 0;
   ffsi::io::ProgressLine progress("  ffsi run:", end_time);
   long steps = 0;
   std::string buf;
   int forwarded = 0, failed = -1;
-  Clock::time_point fail_at;
-  double grace = 0;
-  bool pipe_open = true, killed = false;
+  // After the first failure: when the coupler ended (it tells the participants why), when the
+  // survivors were sent SIGTERM, and which of them the launcher stopped.
+  Clock::time_point fail_at, coupler_end_at, term_at;
+  bool pipe_open = true, termed = false, killed = false;
+  std::vector<bool> stopped(kids.size(), false);
+  std::string coupler_reason_at_stop;  // the coupler's abort reason when the launcher stopped it
   for (;;) {
     if (g_interrupts > forwarded) {
       // First Ctrl-C: clean stop at the coupler's next commit. Second: kill everything.
@@ -405,14 +418,17 @@ int ffsi_run_main(int argc, char** argv) {
       if (waitpid(k.pid, &st, WNOHANG) == k.pid) {
         k.done = true;
         k.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+        if (i == 0) coupler_end_at = Clock::now();
+        if (stopped[i])
+          // The process's own log says nothing of why it ended: say it there too (written once
+          // it has exited, so that its own last writes cannot overwrite it).
+          std::ofstream(k.log, std::ios::app)
+              << "ffsi run: stopped " << k.name << " (exit " << k.status << ") because "
+              << kids[failed].name << " exited with status " << kids[failed].status
+              << " before the run ended\n";
         if (k.status != 0 && !(i == 0 && k.status == 130) && failed < 0) {
           failed = int(i);
           fail_at = Clock::now();
-          // The coupler tells the survivors within the heartbeat limit; before the first step
-          // it also waits up to the connect timeout for a participant still starting, to tell
-          // it why the run was aborted.
-          grace =
-              (steps == 0 ? c.coupling().connect_timeout() : c.coupling().heartbeat_timeout()) + 5;
           progress.finish();
           std::fprintf(stderr, "ffsi run: %s exited with status %d: %s\n", k.name.c_str(), k.status,
                        last_line(k.log).c_str());
@@ -421,12 +437,47 @@ int ffsi_run_main(int argc, char** argv) {
       all = all && k.done;
     }
     if (all) break;
-    if (failed >= 0 && !killed &&
-        std::chrono::duration<double>(Clock::now() - fail_at).count() > grace) {
+    if (failed >= 0 && !termed) {
+      // A participant failed and the coupler is still running 2 s later: the coupler did not end
+      // the run (it does so at once when it refused the participant), so it does not know, e.g.
+      // of a participant that died before its Handshake, which the coupler would only notice
+      // at the connect timeout (in a run, at the heartbeat limit). The launcher ends the run.
+      // Once the coupler has ended, it has told the participants why: they get the heartbeat
+      // limit + 5 s (the connect timeout + 5 s before the first step, when one may still be
+      // starting) to read it and exit.
+      const bool coupler_running = !kids[0].done;
+      const double told_grace =
+          (steps == 0 ? c.coupling().connect_timeout() : c.coupling().heartbeat_timeout()) + 5;
+      const bool due = coupler_running ? seconds_since(fail_at) > kCouplerGrace
+                                       : seconds_since(coupler_end_at) > told_grace;
+      if (due) {
+        std::string names;
+        for (size_t i = 0; i < kids.size(); ++i)
+          if (!kids[i].done) {
+            names += (names.empty() ? "" : ", ") + kids[i].name;
+            kill(-kids[i].pid, SIGTERM);
+            stopped[i] = true;
+          }
+        if (coupler_running)
+          std::fprintf(stderr,
+                       "ffsi run: %s exited with status %d and the coupler did not end the run "
+                       "within %.0f s: stopping %s\n",
+                       kids[failed].name.c_str(), kids[failed].status, kCouplerGrace,
+                       names.c_str());
+        else
+          std::fprintf(stderr,
+                       "ffsi run: %s still running %.0f s after the coupler ended: stopping it\n",
+                       names.c_str(), told_grace);
+        termed = true;
+        term_at = Clock::now();
+        if (coupler_running) coupler_reason_at_stop = abort_reason(kids[0].log);
+      }
+    }
+    if (termed && !killed && seconds_since(term_at) > kTermGrace) {
       for (auto& k : kids)
         if (!k.done) {
-          std::fprintf(stderr, "ffsi run: %s still running %.0f s after the failure, killing it\n",
-                       k.name.c_str(), grace);
+          std::fprintf(stderr, "ffsi run: %s still running %.0f s after SIGTERM, killing it\n",
+                       k.name.c_str(), kTermGrace);
           kill(-k.pid, SIGKILL);
         }
       killed = true;
@@ -442,14 +493,20 @@ int ffsi_run_main(int argc, char** argv) {
   if (g_interrupts && failed < 0) return 130;
   const int coupler_status = kids[0].status;
   if (failed > 0)
-    // A participant that fails before its Handshake is only noticed by the coupler at the
-    // connect timeout ("did not connect"): its own last words are the cause.
+    // A participant that fails on its own (not refused by the coupler): its own last words are
+    // the cause.
     std::fprintf(stderr, "ffsi run: first to fail: %s (status %d): %s\n", kids[failed].name.c_str(),
                  kids[failed].status, last_line(kids[failed].log).c_str());
-  if (coupler_status == 3 || coupler_status == 4) {
+  // The coupler's reason is the cause unless the launcher had to stop it before it gave one:
+  // then the coupler's later words are a consequence (e.g. the stopped fluid's "silence").
+  if ((coupler_status == 3 || coupler_status == 4) &&
+      (!stopped[0] || !coupler_reason_at_stop.empty())) {
     std::fprintf(stderr, "ffsi run: run aborted: %s\n", abort_reason(kids[0].log).c_str());
     return coupler_status;
   }
+  if (stopped[0])
+    std::fprintf(stderr, "ffsi run: the launcher ended the run: %s exited with status %d\n",
+                 kids[failed].name.c_str(), kids[failed].status);
   if (failed >= 0) return 1;
   if (g_interrupts) return 130;
   std::fprintf(stderr, "ffsi run: done, %ld steps to t = %.6g s\n", steps, t);
