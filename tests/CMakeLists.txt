@@ -1,4 +1,4 @@
-# Test suites, labelled for ctest: unit, validation, coupled, regression, gpu.
+# Test suites, labelled for ctest: unit, validation, coupled, regression, gpu, docker.
 # Each area owns a subfolder; ffsi_add_gtest() is the one way to add a suite.
 # The OpenMP environment of every test (see ffsi_add_gtest); a GPU-machine build may pass
 # -DFFSI_TEST_THREADS=16 to run tests one at a time with all cores.
@@ -38,3 +38,9 @@ foreach(area ${FFSI_TEST_AREAS})
     add_subdirectory(${area})
   endif()
 endforeach()
+# The CI-size filament in three containers against the same executables on the host
+# (docker/run_filament.sh, docs/docker.md). Label docker only: `./run test` leaves it out (CI has
+# no Docker engine); run it with `ctest -L docker`. Skipped (77) where no engine answers.
+add_test(NAME docker.filament_ci
+         COMMAND ${PROJECT_SOURCE_DIR}/tests/docker/test_filament_docker.sh ${CMAKE_BINARY_DIR})
+set_tests_properties(docker.filament_ci PROPERTIES LABELS docker TIMEOUT 3600 SKIP_RETURN_CODE 77)

@@ -15,6 +15,7 @@
 #include "analysis.hpp"
 #include "coupled.hpp"
 #include "ffsi/case/solver_args.hpp"
+#include "ffsi/core/backend.hpp"
 #include "ffsi/fluid/stepper.hpp"
 #include "ffsi/io/json.hpp"
 #include "ffsi/io/particle_writer.hpp"
@@ -33,6 +34,13 @@ casefile::SolverArgs parse_or_exit(int argc, char** argv) {
     const casefile::SolverArgs a = casefile::parse_solver_args(argc, argv);
     if (a.help) {
       std::cout << casefile::solver_usage("ffsi-fluid") << "\n";
+      // Which backends this binary holds, and the device --backend cuda would use.
+#if defined(FFSI_HAVE_CUDA)
+      std::cout << "backends in this build: cpu, cuda (CUDA device: " << cuda_device_description()
+                << ")\n";
+#else
+      std::cout << "backends in this build: cpu (built without the CUDA backend)\n";
+#endif
       std::exit(0);
     }
     return a;

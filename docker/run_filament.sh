@@ -1,0 +1,185 @@
+#!/usr/bin/env bash
+# Builds the container images and runs the CI-size filament (cases/filament.case --ci:
+# L/dx = 10, tU0/L = 1) with the coupler, the fluid and the shell in three containers.
+#   docker/run_filament.sh [--out DIR] [--transport ipc|tcp] [--images-only] [--rebuild]
+#     --out DIR        run directory on the host (default build-docker/run)
+#     --transport ipc  (default) no network in the containers at all; a unix socket in DIR
+#     --transport tcp  the host's network namespace, tcp://127.0.0.1:$FFSI_DOCKER_PORT (5570)
+#     --images-only    build the images, do not run
+#     --rebuild        remake the base image from Debian's archive and rebuild everything
+# Images: ffsi/debian:12 (debootstrap of Debian 12 from the mirror this host's apt uses, then
+# docker import: no registry needed), ffsi/build, ffsi/runtime, ffsi/fluid, ffsi/shell,
+# ffsi/coupler. The executables are compiled in a container of ffsi/build with the source tree
+# and the host's CUDA toolkit ($FFSI_CUDA_HOME, default /usr/local/cuda) bind-mounted
+# read-only, into build-docker/build (kept: rebuilds are incremental). Environment:
+# FFSI_DOCKER_WORK (default build-docker/), OMP_NUM_THREADS (2), FFSI_RUN_ID (filament-docker),
+# FFSI_DEBIAN_MIRROR, FFSI_CUDA_HOME. Prints the time of each stage; docs/docker.md.
+# Needs: docker (docker.io), docker-compose, and for the base image debootstrap and root.
+# Exit status: 0 all three containers exited 0; 1 a stage failed; 2 bad arguments.
+set -euo pipefail
+ROOT=$(cd "$(dirname "$0")/.." && pwd)
+WORK=${FFSI_DOCKER_WORK:-$ROOT/build-docker}
+OUT=$WORK/run
+transport=ipc images_only=0 rebuild=0
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --out) OUT=$2; shift ;;
+    --transport) transport=$2; shift ;;
+    --images-only) images_only=1 ;;
+    --rebuild) rebuild=1 ;;
+    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    *) echo "run_filament.sh: unknown argument '$1'" >&2; exit 2 ;;
+  esac
+  shift
+done
+case "$transport" in ipc|tcp) ;; *) echo "run_filament.sh: --transport ipc or tcp" >&2; exit 2 ;; esac
+CUDA=${FFSI_CUDA_HOME:-/usr/local/cuda}
+THREADS=${OMP_NUM_THREADS:-2}
+RUN_ID=${FFSI_RUN_ID:-filament-docker}
+JOBS=${FFSI_DOCKER_JOBS:-$(nproc)}
+mkdir -p "$WORK"
+TIMES=$WORK/times.txt
+: > "$TIMES"
+
+say() { echo "run_filament.sh: $*" >&2; }
+die() { say "$*"; exit 1; }
+# stage NAME COMMAND...: runs COMMAND, records its wall time in $TIMES.
+stage() {
+  local name=$1 t0 t1
+  shift
+  t0=$(date +%s%N)
+  "$@" || die "$name failed"
+  t1=$(date +%s%N)
+  local ds=$(( (t1 - t0) / 100000000 ))
+  printf '%-10s %5d.%d s\n' "$name" $((ds / 10)) $((ds % 10)) | tee -a "$TIMES" >&2
+}
+have_image() { docker image inspect "$1" >/dev/null 2>&1; }
+
+command -v docker >/dev/null || die "docker not found (apt-get install docker.io)"
+docker info >/dev/null 2>&1 || die "no Docker engine answers (start dockerd)"
+
+# The Debian mirror this host's apt uses (deb822 or one-line sources), else deb.debian.org.
+mirror() {
+  [ -n "${FFSI_DEBIAN_MIRROR:-}" ] && { echo "$FFSI_DEBIAN_MIRROR"; return; }
+  local m
+  m=$(grep -hs '^URIs:' /etc/apt/sources.list.d/*.sources | awk '{print $2}' |
+      grep -v security | head -1 || true)
+  [ -z "$m" ] && m=$(grep -hs '^deb ' /etc/apt/sources.list | awk '{print $2}' |
+                     grep -v security | head -1 || true)
+  echo "${m:-http://deb.debian.org/debian}"
+}
+
+# ffsi/debian:12 from Debian's archive: debootstrap (minbase) into a directory, the same
+# suites as the host (bookworm, -updates, -security) in its sources, then docker import.
+base_image() {
+  [ "$(id -u)" -eq 0 ] || { say "the base image needs root (debootstrap)"; return 1; }
+  command -v debootstrap >/dev/null || { say "apt-get install debootstrap"; return 1; }
+  local m dir
+  m=$(mirror)
+  dir=$(mktemp -d /tmp/ffsi-rootfs-XXXXXX)
+  say "debootstrap bookworm from $m"
+  debootstrap --variant=minbase bookworm "$dir" "$m" > "$WORK/debootstrap.log" 2>&1 ||
+    { tail -5 "$WORK/debootstrap.log"; rm -rf "$dir"; return 1; }
+  local sec=${m%/debian}/debian-security
+  [ "$sec" = "$m/debian-security" ] && sec=http://deb.debian.org/debian-security
+  cat > "$dir/etc/apt/sources.list" <<EOS
+deb $m bookworm main
+deb $m bookworm-updates main
+deb $sec bookworm-security main
+EOS
+  rm -rf "$dir"/var/cache/apt/archives/*.deb "$dir"/var/lib/apt/lists/*
+  tar --numeric-owner -C "$dir" -c . | docker import -c 'CMD ["/bin/bash"]' - ffsi/debian:12 >/dev/null
+  local rc=$?
+  rm -rf "$dir"
+  return $rc
+}
+
+# A Dockerfile without context (-): only apt-get, over the host's network (no bridge).
+build_plain() { docker build --network host -t "$1" - < "$ROOT/docker/$2" > "$WORK/${1//\//_}.log" 2>&1 ||
+                  { tail -20 "$WORK/${1//\//_}.log"; return 1; }; }
+build_staged() { docker build --network host -t "$1" -f "$ROOT/docker/$2" "$WORK/stage" \
+                   > "$WORK/${1//\//_}.log" 2>&1 || { tail -20 "$WORK/${1//\//_}.log"; return 1; }; }
+
+# Compiles the four executables in a container: sources and CUDA read-only, no network.
+compile() {
+  local cuda_mount=() cuda_flag=-DFFSI_ENABLE_CUDA=OFF
+  if [ -x "$CUDA/bin/nvcc" ]; then
+    cuda_mount=(-v "$(readlink -f "$CUDA")":/usr/local/cuda:ro)
+    cuda_flag=-DFFSI_ENABLE_CUDA=ON
+  else
+    say "no nvcc in $CUDA: building the fluid without the CUDA backend"
+  fi
+  mkdir -p "$WORK/build"
+  docker run --rm --network none --user "$(id -u):$(id -g)" -e HOME=/tmp \
+    -v "$ROOT":/src:ro "${cuda_mount[@]}" -v "$WORK/build":/build ffsi/build \
+    sh -c "cmake -S /src -B /build -G Ninja -DCMAKE_BUILD_TYPE=Release $cuda_flag \
+             -DBUILD_TESTING=OFF >/dev/null &&
+           nice -n 10 cmake --build /build -j$JOBS --target ffsi-fluid ffsi-shell ffsi-coupler ffsi ffsi-keygen" \
+    > "$WORK/compile.log" 2>&1 || { tail -20 "$WORK/compile.log"; return 1; }
+}
+
+stage_dir() {
+  rm -rf "$WORK/stage"
+  mkdir -p "$WORK/stage/bin"
+  cp "$WORK"/build/bin/{ffsi-fluid,ffsi-shell,ffsi-coupler,ffsi,ffsi-keygen} "$WORK/stage/bin/"
+  cp -r "$ROOT/cases" "$WORK/stage/cases"
+}
+
+if [ $rebuild = 1 ] || ! have_image ffsi/debian:12; then stage base base_image; fi
+if [ $rebuild = 1 ] || ! have_image ffsi/build; then stage build-env build_plain ffsi/build Dockerfile.build; fi
+if [ $rebuild = 1 ] || ! have_image ffsi/runtime; then stage runtime build_plain ffsi/runtime Dockerfile.runtime; fi
+[ $rebuild = 1 ] && rm -rf "$WORK/build"
+stage compile compile
+stage_dir
+for x in fluid shell coupler; do stage "$x" build_staged "ffsi/$x" "Dockerfile.$x"; done
+docker run --rm --network none ffsi/fluid --help | sed -n 2p >&2
+[ $images_only = 1 ] && exit 0
+
+# The run: the case resolved once (--ci) into the run directory, read by all three.
+rm -rf "$OUT"
+mkdir -p "$OUT/fluid" "$OUT/shell"
+OUT=$(cd "$OUT" && pwd)
+docker run --rm --network none --user "$(id -u):$(id -g)" -v "$OUT":/out --entrypoint ffsi \
+  ffsi/coupler run /cases/filament.case --ci --print-commands --out /out > "$OUT/commands.txt" ||
+  die "cannot resolve the case"
+export FFSI_OUT=$OUT FFSI_RUN_ID=$RUN_ID FFSI_UID=$(id -u) FFSI_GID=$(id -g) OMP_NUM_THREADS=$THREADS
+if [ "$transport" = tcp ]; then
+  export FFSI_NETWORK=host FFSI_ENDPOINT=tcp://127.0.0.1:${FFSI_DOCKER_PORT:-5570}
+else
+  export FFSI_NETWORK=none FFSI_ENDPOINT=ipc:///out/coupler.sock
+fi
+project=ffsi$$
+compose() { docker-compose -p "$project" -f "$ROOT/docker/compose.yaml" "$@"; }
+run_case() {
+  compose up -d --no-build >"$OUT/compose.log" 2>&1 || { cat "$OUT/compose.log"; return 1; }
+  local ok=0 s id rc
+  declare -A ids
+  for s in coupler fluid shell; do ids[$s]=$(compose ps -q "$s"); done
+  for s in coupler fluid shell; do
+    id=${ids[$s]}
+    rc=$(docker wait "$id")
+    docker logs "$id" > "$OUT/$s.log" 2>&1
+    echo "$s $rc" >> "$OUT/exit_status.txt"
+    [ "$rc" = 0 ] || { ok=1; say "$s exited with status $rc: $(tail -1 "$OUT/$s.log")"; }
+  done
+  # Networks the containers had: none, or the host's (never a container bridge); when each
+  # process ran (docker's own start and finish times).
+  for s in coupler fluid shell; do
+    id=${ids[$s]}
+    echo "$s $(docker inspect -f '{{.HostConfig.NetworkMode}}' "$id")" >> "$OUT/network_mode.txt"
+    echo "$s $(docker inspect -f '{{.State.StartedAt}} {{.State.FinishedAt}}' "$id")" \
+      >> "$OUT/container_times.txt"
+  done
+  compose down >>"$OUT/compose.log" 2>&1
+  return $ok
+}
+say "running the filament (--ci, $transport, OMP_NUM_THREADS=$THREADS) in $OUT"
+stage run run_case
+say "exit status: $(tr '\n' ' ' < "$OUT/exit_status.txt")"
+# The run itself: first container start to last container exit (without compose's own work).
+span=$(awk '{print $2; print $3}' "$OUT/container_times.txt" | xargs -n1 date +%s%N -d | sort -n |
+       sed -n '1p;$p' | tr '\n' ' ')
+set -- $span
+ds=$(( ($2 - $1) / 100000000 ))
+printf '%-10s %5d.%d s\n' containers $((ds / 10)) $((ds % 10)) | tee -a "$TIMES" >&2
+say "series: $OUT/fluid/filament_series.csv; stage times: $TIMES"
