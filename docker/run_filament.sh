@@ -2,11 +2,15 @@
 # Builds the container images and runs the CI-size filament (cases/filament.case --ci:
 # L/dx = 10, tU0/L = 1) with the coupler, the fluid and the shell in three containers.
 #   docker/run_filament.sh [--out DIR] [--transport ipc|tcp] [--images-only] [--rebuild]
+#                          [--no-containers]
 #     --out DIR        run directory on the host (default build-docker/run)
 #     --transport ipc  (default) no network in the containers at all; a unix socket in DIR
 #     --transport tcp  the host's network namespace, tcp://127.0.0.1:$FFSI_DOCKER_PORT (5570)
 #     --images-only    build the images, do not run
 #     --rebuild        remake the base image from Debian's archive and rebuild everything
+#     --no-containers  the same three command lines with the same executables (build-docker/
+#                      build/bin), environment and socket, started on the host: the reference
+#                      for the run time (builds nothing; the images must have been built)
 # Images: ffsi/debian:12 (debootstrap of Debian 12 from the mirror this host's apt uses, then
 # docker import: no registry needed), ffsi/build, ffsi/runtime, ffsi/fluid, ffsi/shell,
 # ffsi/coupler. The executables are compiled in a container of ffsi/build with the source tree
@@ -20,14 +24,15 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 WORK=${FFSI_DOCKER_WORK:-$ROOT/build-docker}
 OUT=$WORK/run
-transport=ipc images_only=0 rebuild=0
+transport=ipc images_only=0 rebuild=0 containers=1
 while [ $# -gt 0 ]; do
   case "$1" in
     --out) OUT=$2; shift ;;
     --transport) transport=$2; shift ;;
     --images-only) images_only=1 ;;
     --rebuild) rebuild=1 ;;
-    -h|--help) sed -n '2,20p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    --no-containers) containers=0 ;;
+    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "run_filament.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
   shift
@@ -39,7 +44,8 @@ RUN_ID=${FFSI_RUN_ID:-filament-docker}
 JOBS=${FFSI_DOCKER_JOBS:-$(nproc)}
 mkdir -p "$WORK"
 TIMES=$WORK/times.txt
-: > "$TIMES"
+echo "# $(date -u +%FT%TZ) $(git -C "$ROOT" rev-parse --short HEAD 2>/dev/null) $(nproc) cores," \
+  "load average $(cut -d' ' -f1-3 /proc/loadavg)" > "$TIMES"
 
 say() { echo "run_filament.sh: $*" >&2; }
 die() { say "$*"; exit 1; }
@@ -125,6 +131,55 @@ stage_dir() {
   cp -r "$ROOT/cases" "$WORK/stage/cases"
 }
 
+# span FILE: seconds from the earliest start to the latest end (lines "NAME START END").
+span() {
+  local t
+  t=$(awk '{print $2; print $3}' "$1" | xargs -n1 date +%s%N -d | sort -n | sed -n '1p;$p' |
+      tr '\n' ' ')
+  set -- $t
+  local ds=$(( ($2 - $1) / 100000000 ))
+  echo "$((ds / 10)).$((ds % 10))"
+}
+# Sum of the coupler's per-step wall times (coupling_steps.csv): the stepping alone.
+steps_wall() { awk -F, 'NR > 1 {s += $4} END {printf "%.1f", s / 1e6}' "$1/coupling_steps.csv"; }
+
+if [ $containers = 0 ]; then
+  # The reference: the same executables and command lines, no containers.
+  B=$WORK/build/bin
+  [ -x "$B/ffsi-fluid" ] || die "no $B/ffsi-fluid: build the images first (--images-only)"
+  rm -rf "$OUT"
+  mkdir -p "$OUT/fluid" "$OUT/shell"
+  OUT=$(cd "$OUT" && pwd)
+  "$B/ffsi" run "$ROOT/cases/filament.case" --ci --print-commands --out "$OUT" > "$OUT/commands.txt" ||
+    die "cannot resolve the case"
+  export FFSI_RUN_ID=$RUN_ID FFSI_COUPLING_ENDPOINT=ipc://$OUT/coupler.sock \
+    FFSI_CHECKPOINT_DIR=$OUT/checkpoint OMP_NUM_THREADS=$THREADS OMP_WAIT_POLICY=passive
+  say "running the filament (--ci, ipc, OMP_NUM_THREADS=$THREADS) on the host in $OUT"
+  C=$OUT/case.resolved.case
+  declare -A pid t_start
+  t_start[coupler]=$(date -u +%FT%T.%NZ)
+  "$B/ffsi-coupler" "$C" --out "$OUT" --bind "$FFSI_COUPLING_ENDPOINT" > "$OUT/coupler.log" 2>&1 &
+  pid[coupler]=$!
+  t_start[fluid]=$(date -u +%FT%T.%NZ)
+  "$B/ffsi-fluid" "$C" --out "$OUT/fluid" --backend cpu > "$OUT/fluid.log" 2>&1 &
+  pid[fluid]=$!
+  t_start[shell]=$(date -u +%FT%T.%NZ)
+  "$B/ffsi-shell" "$C" --out "$OUT/shell" > "$OUT/shell.log" 2>&1 &
+  pid[shell]=$!
+  ok=0
+  for s in coupler fluid shell; do
+    rc=0
+    wait "${pid[$s]}" || rc=$?
+    echo "$s ${t_start[$s]} $(date -u +%FT%T.%NZ)" >> "$OUT/process_times.txt"
+    echo "$s $rc" >> "$OUT/exit_status.txt"
+    [ "$rc" = 0 ] || { ok=1; say "$s exited with status $rc: $(tail -1 "$OUT/$s.log")"; }
+  done
+  say "exit status: $(tr '\n' ' ' < "$OUT/exit_status.txt")"
+  printf '%-10s %7s s\n' processes "$(span "$OUT/process_times.txt")" | tee -a "$TIMES" >&2
+  printf '%-10s %7s s\n' steps "$(steps_wall "$OUT")" | tee -a "$TIMES" >&2
+  exit $ok
+fi
+
 if [ $rebuild = 1 ] || ! have_image ffsi/debian:12; then stage base base_image; fi
 if [ $rebuild = 1 ] || ! have_image ffsi/build; then stage build-env build_plain ffsi/build Dockerfile.build; fi
 if [ $rebuild = 1 ] || ! have_image ffsi/runtime; then stage runtime build_plain ffsi/runtime Dockerfile.runtime; fi
@@ -176,10 +231,8 @@ run_case() {
 say "running the filament (--ci, $transport, OMP_NUM_THREADS=$THREADS) in $OUT"
 stage run run_case
 say "exit status: $(tr '\n' ' ' < "$OUT/exit_status.txt")"
-# The run itself: first container start to last container exit (without compose's own work).
-span=$(awk '{print $2; print $3}' "$OUT/container_times.txt" | xargs -n1 date +%s%N -d | sort -n |
-       sed -n '1p;$p' | tr '\n' ' ')
-set -- $span
-ds=$(( ($2 - $1) / 100000000 ))
-printf '%-10s %5d.%d s\n' containers $((ds / 10)) $((ds % 10)) | tee -a "$TIMES" >&2
+# The run itself: first container start to last container exit (without compose's own work),
+# and the stepping alone.
+printf '%-10s %7s s\n' containers "$(span "$OUT/container_times.txt")" | tee -a "$TIMES" >&2
+printf '%-10s %7s s\n' steps "$(steps_wall "$OUT")" | tee -a "$TIMES" >&2
 say "series: $OUT/fluid/filament_series.csv; stage times: $TIMES"
