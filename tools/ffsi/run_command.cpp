@@ -493,8 +493,8 @@ int ffsi_run_main(int argc, char** argv) {
   if (g_interrupts && failed < 0) return 130;
   const int coupler_status = kids[0].status;
   if (failed > 0)
-    // A participant that fails on its own (not refused by the coupler): its own last words are
-    // the cause.
+    // A participant failed first: its last words are the cause (it died on its own) or repeat
+    // the coupler's reason (it was refused).
     std::fprintf(stderr, "ffsi run: first to fail: %s (status %d): %s\n", kids[failed].name.c_str(),
                  kids[failed].status, last_line(kids[failed].log).c_str());
   // The coupler's reason is the cause unless the launcher had to stop it before it gave one:
