@@ -32,7 +32,7 @@ while [ $# -gt 0 ]; do
     --images-only) images_only=1 ;;
     --rebuild) rebuild=1 ;;
     --no-containers) containers=0 ;;
-    -h|--help) sed -n '2,24p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) awk 'NR > 1 && /^#/ {sub(/^# ?/, ""); print; next} NR > 1 {exit}' "$0"; exit 0 ;;
     *) echo "run_filament.sh: unknown argument '$1'" >&2; exit 2 ;;
   esac
   shift
