@@ -1,38 +1,38 @@
-# Three-container coupled run. Addresses and keys are configuration:
-#   FFSI_CASE (a file under cases/), FFSI_RUN_ID (any string, the same for all three), and the
-#   CURVE keys from `ffsi-keygen ./keys` (docs/security.md; required because the coupler binds
-#   a non-loopback address). Build the shared stage first:
-#   docker build -f docker/Dockerfile.build -t ffsi-build .
-#   FFSI_RUN_ID=demo1 docker compose -f docker/compose.yaml up --build
-# The commands are those `ffsi run CASE --print-commands` prints for three hosts.
-x-env: &env
-  FFSI_RUN_ID: ${FFSI_RUN_ID:-compose}
-  FFSI_KEY_DIR: /keys
-  FFSI_COUPLING_ENDPOINT: tcp://coupler:5570
+# Three-container coupled run on one host: coupler, fluid and shell, each in its own container.
+# No container network: by default the containers have none at all (network_mode: none) and
+# talk over a unix socket in the run directory, which all three mount at /out; with
+# FFSI_NETWORK=host and FFSI_ENDPOINT=tcp://127.0.0.1:PORT they use the host's loopback instead
+# (no CURVE keys needed on loopback: docs/security.md). docker/run_filament.sh builds the
+# images, writes the resolved case into the run directory and sets the variables:
+#   FFSI_OUT       the run directory on the host (required), mounted at /out
+#   FFSI_CASE      the case as the containers see it (default /out/case.resolved.case)
+#   FFSI_RUN_ID    the run id, the same for all three (default filament-docker)
+#   FFSI_UID/GID   the user the processes run as (so that the files in FFSI_OUT are yours)
+#   OMP_NUM_THREADS  OpenMP threads of each solver (default 2)
+# By hand: FFSI_OUT=$PWD/out FFSI_UID=$(id -u) FFSI_GID=$(id -g) docker-compose -f docker/compose.yaml up
+# (after `docker run --rm -v $PWD/out:/out ffsi/coupler ...`, see docs/docker.md).
+version: "2.4"
+x-common: &common
+  environment:
+    FFSI_RUN_ID: ${FFSI_RUN_ID:-filament-docker}
+    FFSI_COUPLING_ENDPOINT: ${FFSI_ENDPOINT:-ipc:///out/coupler.sock}
+    FFSI_CHECKPOINT_DIR: /out/checkpoint
+    OMP_NUM_THREADS: ${OMP_NUM_THREADS:-2}
+    OMP_WAIT_POLICY: passive
+  network_mode: ${FFSI_NETWORK:-none}
+  user: "${FFSI_UID:-0}:${FFSI_GID:-0}"
+  volumes: ["${FFSI_OUT:?set FFSI_OUT to the run directory}:/out"]
 services:
   coupler:
-    build: {context: .., dockerfile: docker/Dockerfile.coupler}
-    command: ["/cases/${FFSI_CASE:-filament.case}", "--out", "/out", "--bind", "tcp://0.0.0.0:5570"]
-    environment: *env
-    volumes: ["./out:/out", "./keys:/keys:ro"]
-    networks: [ffsi]
-  shell:
-    build: {context: .., dockerfile: docker/Dockerfile.shell}
-    command: ["/cases/${FFSI_CASE:-filament.case}", "--out", "/out/shell"]
-    environment: *env
-    volumes: ["./out:/out", "./keys:/keys:ro"]
-    depends_on: [coupler]
-    networks: [ffsi]
+    <<: *common
+    image: ffsi/coupler
+    command: ["${FFSI_CASE:-/out/case.resolved.case}", "--out", "/out",
+              "--bind", "${FFSI_ENDPOINT:-ipc:///out/coupler.sock}"]
   fluid:
-    build: {context: .., dockerfile: docker/Dockerfile.fluid}
-    command: ["/cases/${FFSI_CASE:-filament.case}", "--out", "/out/fluid", "--backend", "cuda"]
-    environment: *env
-    volumes: ["./out:/out", "./keys:/keys:ro"]
-    depends_on: [coupler]
-    networks: [ffsi]
-    deploy:
-      resources:
-        reservations:
-          devices: [{driver: nvidia, count: 1, capabilities: [gpu]}]
-networks:
-  ffsi: {}
+    <<: *common
+    image: ffsi/fluid
+    command: ["${FFSI_CASE:-/out/case.resolved.case}", "--out", "/out/fluid", "--backend", "cpu"]
+  shell:
+    <<: *common
+    image: ffsi/shell
+    command: ["${FFSI_CASE:-/out/case.resolved.case}", "--out", "/out/shell"]
