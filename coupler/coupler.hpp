@@ -124,7 +124,8 @@ class Coupler {
   double residual_ = 0;
   long long iterations_total_ = 0;
   int iterations_max_ = 0;
-  long long unconverged_steps_ = 0;  // committed by on_non_convergence: ACCEPT
+  long long unconverged_steps_ = 0;     // committed by on_non_convergence: ACCEPT
+  long long accelerator_restarts_ = 0;  // after a stall (iterate_corrector)
 };
 
 }  // namespace ffsi::coupling
