@@ -1,7 +1,7 @@
-// Interface accelerators of the implicit coupling (issue 18): they turn the fixed-point problem
-// of one coupled time step ("window"), z = H(z), into a convergent iteration even where the plain
-// iteration z_{k+1} = H(z_k) diverges (light structures: the added-mass effect gives the
-// interface map eigenvalues below -1).
+// Interface accelerators of the implicit coupling (docs/implicit-coupling.md): they turn the
+// fixed-point problem of one coupled time step ("window"), z = H(z), into a convergent iteration
+// even where the plain iteration z_{k+1} = H(z_k) diverges (light structures: the added-mass
+// effect gives the interface map eigenvalues below -1).
 //
 // Conventions. z is the interface trial state of the window as one vector of n doubles (what
 // the coupler hands to the solvers); H(z) is what the solvers return for it. Per iteration k the
