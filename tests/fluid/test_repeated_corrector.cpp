@@ -60,6 +60,19 @@ void expect_same(const Snapshot& a, const Snapshot& b) {
   for (std::size_t m = 0; m < a.force.size(); ++m) ASSERT_EQ(a.force[m][1], b.force[m][1]) << m;
 }
 
+// Both commit the step alike (next dt, guard count) and take the next step bit-identically.
+void expect_same_commit_and_next_step(FluidSolver<Cpu, 2>& ref, FluidSolver<Cpu, 2>& it, Real dt) {
+  ref.commit(), it.commit();
+  EXPECT_EQ(ref.estimate_dt(), it.estimate_dt());
+  EXPECT_EQ(ref.guard_hits(), it.guard_hits());
+  for (auto* s : {&ref, &it}) {
+    s->predict(dt);
+    s->correct(dt);
+    s->commit();
+  }
+  expect_same(snap(ref), snap(it));
+}
+
 std::vector<V<2>> wall_x(int n, Real dx) {
   std::vector<V<2>> x(n);
   for (int i = 0; i < n; ++i) x[i][0] = (Real(i) + Real(0.5)) * dx, x[i][1] = 0;
@@ -97,15 +110,7 @@ TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
     diff = std::max(diff, double(std::abs(a.f.rho[i] - other.f.rho[i])));
   EXPECT_GT(diff, 1e-4);
   // The step then commits the same and the next step is the same.
-  ref.commit(), it.commit();
-  EXPECT_EQ(ref.estimate_dt(), it.estimate_dt());
-  EXPECT_EQ(ref.guard_hits(), it.guard_hits());
-  for (auto* s : {&ref, &it}) {
-    s->predict(dt);
-    s->correct(dt);
-    s->commit();
-  }
-  expect_same(snap(ref), snap(it));
+  expect_same_commit_and_next_step(ref, it, dt);
 }
 
 TEST(RepeatedCorrector, EndOfStepLoadsChangeNothingButTheLoads) {
@@ -130,14 +135,7 @@ TEST(RepeatedCorrector, EndOfStepLoadsChangeNothingButTheLoads) {
   EXPECT_GT(dload, 0.0);  // the loads are new (end-of-step state, moved wall)
   // ...and the state, the next dt and the next step are those of a run without them.
   move_wall(it, x0, n, 0, Real(0.2));
-  ref.commit(), it.commit();
-  EXPECT_EQ(ref.estimate_dt(), it.estimate_dt());
-  for (auto* s : {&ref, &it}) {
-    s->predict(dt);
-    s->correct(dt);
-    s->commit();
-  }
-  expect_same(snap(ref), snap(it));
+  expect_same_commit_and_next_step(ref, it, dt);
 }
 
 TEST(RepeatedCorrector, RecorrectWithoutRepeatsIsRefused) {
