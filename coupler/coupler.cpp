@@ -265,6 +265,22 @@ void Coupler::restore(double& t, double& next_write) {
                (long long)step_, t);
 }
 
+InterfaceLoads Coupler::fluid_loads(Stage stage) {
+  Expect l{FLUID, Envelope::kInterfaceLoads, step_, stage};
+  wait({&l}, false);
+  return std::move(*l.got.mutable_interface_loads());
+}
+
+InterfaceState Coupler::structure_stage(InterfaceLoads loads, Envelope& control, Stage stage) {
+  Envelope fl;
+  *fl.mutable_interface_loads() = std::move(loads);
+  send_to(structure_, fl, step_, stage);
+  send_to(structure_, control, step_, stage);
+  Expect x{STRUCTURE, Envelope::kInterfaceState, step_, stage};
+  wait({&x}, false);
+  return std::move(*x.got.mutable_interface_state());
+}
+
 InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
                                           const InterfaceState& predicted, double t, double dt) {
   const auto& it = o_.section.iterations();
@@ -283,16 +299,9 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loa
     send_to(fluid_, mid, step_, CORRECT);
     send_to(fluid_, end, step_, CORRECT);
     send_to(fluid_, c, step_, CORRECT);
-    Expect l{FLUID, Envelope::kInterfaceLoads, step_, CORRECT};
-    wait({&l}, false);
     // The structure: from t^n again, under the trapezoidal mean of the loads at t^n and t^{n+1}.
-    Envelope fl;
-    *fl.mutable_interface_loads() = trapezoidal_loads(loads_at_start, l.got.interface_loads());
-    send_to(structure_, fl, step_, CORRECT);
-    send_to(structure_, c, step_, CORRECT);
-    Expect x{STRUCTURE, Envelope::kInterfaceState, step_, CORRECT};
-    wait({&x}, false);
-    InterfaceState out = std::move(*x.got.mutable_interface_state());
+    InterfaceState out =
+        structure_stage(trapezoidal_loads(loads_at_start, fluid_loads(CORRECT)), c, CORRECT);
     const std::vector<double> z_in = interface_vector(trial, dt), z_out = interface_vector(out, dt);
     const double r = distance(z_out, z_in), scale = distance(z_out, z_committed);
     residual_ = r == 0 ? 0 : (scale > 0 ? r / scale : std::numeric_limits<double>::infinity());
@@ -484,33 +493,20 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     sc->set_time(t);
     sc->set_dt(dt);
     send_to(fluid_, c, step_, PREDICT);
-    Expect l0{FLUID, Envelope::kInterfaceLoads, step_, PREDICT};
-    wait({&l0}, false);
-    Envelope fl;
-    *fl.mutable_interface_loads() = std::move(*l0.got.mutable_interface_loads());
-    send_to(structure_, fl, step_, PREDICT);
-    send_to(structure_, c, step_, PREDICT);
-    Expect xh{STRUCTURE, Envelope::kInterfaceState, step_, PREDICT};
-    wait({&xh}, false);
+    const InterfaceLoads loads_at_start = fluid_loads(PREDICT);
+    InterfaceState predicted = structure_stage(loads_at_start, c, PREDICT);
 
     stage_ = CORRECT;
     Envelope fs;
     InterfaceState end_state;
     if (accelerator_) {
-      end_state = iterate_corrector(c, fl.interface_loads(), xh.got.interface_state(), t, dt);
+      end_state = iterate_corrector(c, loads_at_start, predicted, t, dt);
       sc->set_iteration(0);  // the COMMIT's order is not an iteration
     } else {
-      *fs.mutable_interface_state() = std::move(*xh.got.mutable_interface_state());
+      *fs.mutable_interface_state() = std::move(predicted);
       send_to(fluid_, fs, step_, CORRECT);
       send_to(fluid_, c, step_, CORRECT);
-      Expect l1{FLUID, Envelope::kInterfaceLoads, step_, CORRECT};
-      wait({&l1}, false);
-      *fl.mutable_interface_loads() = std::move(*l1.got.mutable_interface_loads());
-      send_to(structure_, fl, step_, CORRECT);
-      send_to(structure_, c, step_, CORRECT);
-      Expect x1{STRUCTURE, Envelope::kInterfaceState, step_, CORRECT};
-      wait({&x1}, false);
-      end_state = std::move(*x1.got.mutable_interface_state());
+      end_state = structure_stage(fluid_loads(CORRECT), c, CORRECT);
     }
 
     stage_ = COMMIT;

@@ -88,13 +88,17 @@ class Coupler {
   [[noreturn]] void abort(const std::string& reason, Role about, bool refused = false);
   void tell_late_joiners(const std::string& reason);
   LoadKind load_kind() const;
-  // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
+  // The fluid's loads answering the order of `stage` just sent to it.
+  InterfaceLoads fluid_loads(Stage stage);
+  // Loads, then the order `control` of `stage`, to the structure; its InterfaceState answer.
+  InterfaceState structure_stage(InterfaceLoads loads, Envelope& control, Stage stage);
   // Implicit coupling: the correctors of step_ until the interface residual is below the
   // case's tolerance (docs/protocol.md, "Implicit coupling"); returns the structure's last state
   // at t + dt. `c` is the step's StepControl, `loads_at_start` the predictor's loads (t^n),
   // `predicted` the structure's predicted state (t^n + dt/2).
   InterfaceState iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
                                    const InterfaceState& predicted, double t, double dt);
+  // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
   void restore(double& t, double& next_write);
   void restore_accelerator();
   void write_checkpoint(double t, double next_write, double dt_f, double dt_s);

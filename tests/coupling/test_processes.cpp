@@ -41,6 +41,19 @@ std::vector<double> numbers(const std::string& path) {
   while (f >> x) v.push_back(x);
   return v;
 }
+// The stand-ins' bookkeeping in run directory `dir`: the momentum the structure gained equals
+// the impulse the fluid handed out, to round-off, and is not trivially zero.
+void expect_momentum_equals_impulse(const std::string& dir) {
+  auto P = numbers(dir + "/shell/structure_momentum.txt");
+  auto I = numbers(dir + "/fluid/fluid_impulse.txt");
+  ASSERT_EQ(P.size(), 2u);
+  ASSERT_EQ(I.size(), 2u);
+  for (int k = 0; k < 2; ++k) {
+    EXPECT_GT(std::abs(I[k]), 0.01);
+    EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
+  }
+}
+
 }  // namespace
 
 TEST(CoupledRun, IpcAndTcpBitIdenticalAndMomentumBalanced) {
@@ -61,14 +74,7 @@ TEST(CoupledRun, IpcAndTcpBitIdenticalAndMomentumBalanced) {
   std::string csv = slurp(a + "/shell/structure.csv");
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 5);
   // Pairwise loads: the momentum the structure gained equals the impulse the fluid gave.
-  auto P = numbers(a + "/shell/structure_momentum.txt");
-  auto I = numbers(a + "/fluid/fluid_impulse.txt");
-  ASSERT_EQ(P.size(), 2u);
-  ASSERT_EQ(I.size(), 2u);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_GT(std::abs(I[k]), 0.01);
-    EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
-  }
+  ASSERT_NO_FATAL_FAILURE(expect_momentum_equals_impulse(a));
 }
 
 // Issue 18: both stand-ins coupled implicitly. Every step repeats its corrector, and the
@@ -94,19 +100,13 @@ TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
     ++rows, total += std::stoi(f[4]);
   }
   EXPECT_EQ(rows, 50);
-  auto P = numbers(a + "/shell/structure_momentum.txt");
-  auto I = numbers(a + "/fluid/fluid_impulse.txt");
-  ASSERT_EQ(P.size(), 2u);
-  ASSERT_EQ(I.size(), 2u);
-  for (int k = 0; k < 2; ++k) {
-    EXPECT_GT(std::abs(I[k]), 0.01);
-    EXPECT_NEAR(P[k], I[k], 1e-12 * std::abs(I[k])) << "component " << k;
-  }
+  ASSERT_NO_FATAL_FAILURE(expect_momentum_equals_impulse(a));
   // The last CORRECT's loads were evaluated at the trial end state, which the committed state
   // equals up to the residual (loads at the mid-step state miss by 1e-2: the explicit run's gap).
   auto gap = numbers(a + "/fluid/fluid_commit_gap.txt");
   ASSERT_EQ(gap.size(), 1u);
   EXPECT_LT(gap[0], 1e-6);
+  const auto I = numbers(a + "/fluid/fluid_impulse.txt");
   std::printf(
       "implicit stand-ins: %d steps, %.2f correctors per step, impulse %.17g %.17g, "
       "last CORRECT loads vs committed state %.3g\n",

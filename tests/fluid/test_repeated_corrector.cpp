@@ -73,6 +73,13 @@ void expect_same_commit_and_next_step(FluidSolver<Cpu, 2>& ref, FluidSolver<Cpu,
   expect_same(snap(ref), snap(it));
 }
 
+// The wall's normals, all +y.
+std::vector<V<2>> up_normals(int n) {
+  std::vector<V<2>> up(n, V<2>::zero());
+  for (auto& v : up) v[1] = 1;
+  return up;
+}
+
 std::vector<V<2>> wall_x(int n, Real dx) {
   std::vector<V<2>> x(n);
   for (int i = 0; i < n; ++i) x[i][0] = (Real(i) + Real(0.5)) * dx, x[i][1] = 0;
@@ -84,10 +91,8 @@ std::vector<V<2>> wall_x(int n, Real dx) {
 TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
   const Real dt = Real(2e-4);
   auto ref = scene(false), it = scene(true);
-  const int nw = it.num_walls();
-  const auto x0 = wall_x(nw, it.params().dx);
-  std::vector<V<2>> n(nw, V<2>::zero());
-  for (auto& v : n) v[1] = 1;
+  const auto x0 = wall_x(it.num_walls(), it.params().dx);
+  const std::vector<V<2>> n = up_normals(it.num_walls());
   for (auto* s : {&ref, &it}) {
     move_wall(*s, x0, n, 0, 0);
     s->predict(dt);
@@ -116,10 +121,8 @@ TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
 TEST(RepeatedCorrector, EndOfStepLoadsChangeNothingButTheLoads) {
   const Real dt = Real(2e-4);
   auto ref = scene(false), it = scene(true);
-  const int nw = it.num_walls();
-  const auto x0 = wall_x(nw, it.params().dx);
-  std::vector<V<2>> n(nw, V<2>::zero());
-  for (auto& v : n) v[1] = 1;
+  const auto x0 = wall_x(it.num_walls(), it.params().dx);
+  const std::vector<V<2>> n = up_normals(it.num_walls());
   for (auto* s : {&ref, &it}) {
     move_wall(*s, x0, n, 0, Real(0.2));
     s->predict(dt);
