@@ -281,8 +281,8 @@ InterfaceState Coupler::structure_stage(InterfaceLoads loads, Envelope& control,
   return std::move(*x.got.mutable_interface_state());
 }
 
-InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
-                                          const InterfaceState& predicted, double t, double dt) {
+InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& predicted, double t,
+                                          double dt) {
   const auto& it = o_.section.iterations();
   const int dim = int(dimension_);
   const std::vector<double> z_committed = interface_vector(committed_, dt);
@@ -290,18 +290,14 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceLoads& loa
   std::vector<double> history;
   accelerator_->begin_step();
   for (int k = 0;; ++k) {
-    // The fluid: its corrector with the wall midway to the trial end state, then its loads at
-    // the end of the step with the wall at the trial state.
-    Envelope mid, end;
-    *mid.mutable_interface_state() = midpoint(committed_, trial, t + 0.5 * dt, dim);
+    // The fluid repeats its step with the wall moving from the committed to the trial end
+    // state; the structure repeats its step from t^n under the loads the fluid answers.
+    Envelope end;
     *end.mutable_interface_state() = trial;
     c.mutable_step_control()->set_iteration(uint32_t(k));
-    send_to(fluid_, mid, step_, CORRECT);
     send_to(fluid_, end, step_, CORRECT);
     send_to(fluid_, c, step_, CORRECT);
-    // The structure: from t^n again, under the trapezoidal mean of the loads at t^n and t^{n+1}.
-    InterfaceState out =
-        structure_stage(trapezoidal_loads(loads_at_start, fluid_loads(CORRECT)), c, CORRECT);
+    InterfaceState out = structure_stage(fluid_loads(CORRECT), c, CORRECT);
     const std::vector<double> z_in = interface_vector(trial, dt), z_out = interface_vector(out, dt);
     const double r = distance(z_out, z_in), scale = distance(z_out, z_committed);
     residual_ = r == 0 ? 0 : (scale > 0 ? r / scale : std::numeric_limits<double>::infinity());
@@ -493,14 +489,13 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     sc->set_time(t);
     sc->set_dt(dt);
     send_to(fluid_, c, step_, PREDICT);
-    const InterfaceLoads loads_at_start = fluid_loads(PREDICT);
-    InterfaceState predicted = structure_stage(loads_at_start, c, PREDICT);
+    InterfaceState predicted = structure_stage(fluid_loads(PREDICT), c, PREDICT);
 
     stage_ = CORRECT;
     Envelope fs;
     InterfaceState end_state;
     if (accelerator_) {
-      end_state = iterate_corrector(c, loads_at_start, predicted, t, dt);
+      end_state = iterate_corrector(c, predicted, t, dt);
       sc->set_iteration(0);  // the COMMIT's order is not an iteration
     } else {
       *fs.mutable_interface_state() = std::move(predicted);

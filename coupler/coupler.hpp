@@ -94,10 +94,10 @@ class Coupler {
   InterfaceState structure_stage(InterfaceLoads loads, Envelope& control, Stage stage);
   // Implicit coupling: the correctors of step_ until the interface residual is below the
   // case's tolerance (docs/protocol.md, "Implicit coupling"); returns the structure's last state
-  // at t + dt. `c` is the step's StepControl, `loads_at_start` the predictor's loads (t^n),
-  // `predicted` the structure's predicted state (t^n + dt/2).
-  InterfaceState iterate_corrector(Envelope& c, const InterfaceLoads& loads_at_start,
-                                   const InterfaceState& predicted, double t, double dt);
+  // at t + dt. `c` is the step's StepControl, `predicted` the structure's predicted state
+  // (t^n + dt/2).
+  InterfaceState iterate_corrector(Envelope& c, const InterfaceState& predicted, double t,
+                                   double dt);
   // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
   void restore(double& t, double& next_write);
   void restore_accelerator();

@@ -50,23 +50,9 @@ InterfaceState state_of(const std::vector<double>& z, double dt, const Interface
   return s;
 }
 
-InterfaceState midpoint(const InterfaceState& committed, const InterfaceState& end, double time,
-                        int dimension) {
-  return combine(committed, 0.5, end, 0.5, time, dimension);
-}
-
 InterfaceState extrapolated_end(const InterfaceState& committed, const InterfaceState& predicted,
                                 double time, int dimension) {
   return combine(committed, -1.0, predicted, 2.0, time, dimension);
-}
-
-InterfaceLoads trapezoidal_loads(const InterfaceLoads& at_start, const InterfaceLoads& at_end) {
-  InterfaceLoads l;
-  l.set_time(0.5 * (at_start.time() + at_end.time()));
-  l.set_kind(at_end.kind());
-  for (int i = 0; i < at_end.force_size(); ++i)
-    l.add_force(0.5 * (at_start.force(i) + at_end.force(i)));
-  return l;
 }
 
 double distance(const std::vector<double>& a, const std::vector<double>& b) {

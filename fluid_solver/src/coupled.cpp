@@ -203,8 +203,28 @@ ParticipantConfig fluid_participant_config(const casefile::LoadedCase& lc,
 struct InterfaceNow {
   std::vector<V<D>> x, u, n;
   void read(const Participant& p) { read_state(p.state(), x, u, n); }
-  void read_end(const Participant& p) { read_state(p.end_state(), x, u, n); }
 };
+
+// Coupled implicitly, one iteration repeats the whole step with the wall moving from the
+// committed state to the coupler's trial end state at the chord velocity (x_end - x_start)/dt:
+// at its start for the predictor, midway (normals: the normalised mean) for the corrector. The
+// corrector's loads are then what the structure integrates over the step, and the work the wall
+// does on the fluid equals the work those loads do on the structure (docs/implicit-coupling.md).
+void repeat_step(FluidStepper<D>& s, const InterfaceNow& start, const InterfaceNow& end,
+                 double dt) {
+  InterfaceNow mid = end;
+  for (std::size_t i = 0; i < end.x.size(); ++i) {
+    mid.u[i] = Real(1 / dt) * (end.x[i] - start.x[i]);
+    mid.x[i] = Real(0.5) * (start.x[i] + end.x[i]);
+    const V<D> nm = start.n[i] + end.n[i];
+    const Real len = norm(nm);
+    mid.n[i] = len > Real(0) ? (Real(1) / len) * nm : end.n[i];
+  }
+  s.set_wall_state(kInterface, start.x, mid.u, start.n);
+  s.repredict(Real(dt));
+  s.set_wall_state(kInterface, mid.x, mid.u, mid.n);
+  s.correct(Real(dt));
+}
 
 // The fluid with the structure's interface as one more wall set, and what the loads need.
 struct CoupledFluid {
@@ -281,7 +301,7 @@ CoupledFluid set_up(Participant& p, const Scene2& scene, const std::string& back
         make_solver(scene, backend, fluid_outside_filament(scene.fluid, wall.x, scene.params.dx));
   c.solver->add_wall_set(interface_wall(*c.def, c.wall_x0, c.wall_n0));
   c.solver->set_compute_wall_loads(true);
-  c.solver->set_corrector_repeats(p.implicit_coupling());
+  c.solver->set_step_repeats(p.implicit_coupling());
   return c;
 }
 
@@ -469,7 +489,7 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
   const ParticipantConfig cfg = fluid_participant_config(lc, restart);
   Participant p(cfg);
   try {
-    InterfaceNow wall;
+    InterfaceNow wall, committed;  // the latest state, and the step's start (implicit only)
     CoupledFluid c = set_up(p, scene, backend, restart, cfg.run_id, wall);
     FluidStepper<D>& s = *c.solver;
     CoupledOutput output(out, restart, scene, s, F.reference_length(), F.reference_velocity(),
@@ -479,22 +499,23 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
 
     // The stage loop of DESIGN.md section 2: the wall at the coupler's latest interface state,
     // then predict or correct (loads back), or commit (output, checkpoint, next dt). Coupled
-    // implicitly, the corrector may be ordered again (docs/protocol.md, "Implicit coupling").
+    // implicitly, every CORRECT repeats the step toward a trial end state, and may come again
+    // (docs/protocol.md, "Implicit coupling").
     for (;;) {
       const Command cmd = clock.next_order(p);
       wall.read(p);
+      if (cmd.stage == CORRECT && p.implicit_coupling()) {  // wall: the trial end state
+        repeat_step(s, committed, wall, cmd.dt);
+        loads.send(p, s);
+        continue;
+      }
       s.set_wall_state(kInterface, wall.x, wall.u, wall.n);
       if (cmd.stage == PREDICT) {
+        if (p.implicit_coupling()) committed = wall;
         s.predict(Real(cmd.dt));
         loads.send(p, s);
       } else if (cmd.stage == CORRECT) {
-        cmd.iteration == 0 ? s.correct(Real(cmd.dt)) : s.recorrect(Real(cmd.dt));
-        if (p.implicit_coupling()) {  // loads at t^n+1, with the wall at the trial end state
-          InterfaceNow end;
-          end.read_end(p);
-          s.set_wall_state(kInterface, end.x, end.u, end.n);
-          s.end_of_step_loads();
-        }
+        s.correct(Real(cmd.dt));
         loads.send(p, s);
       } else if (cmd.stage == COMMIT) {
         s.commit();

@@ -77,10 +77,9 @@ TEST(CoupledRun, IpcAndTcpBitIdenticalAndMomentumBalanced) {
   ASSERT_NO_FATAL_FAILURE(expect_momentum_equals_impulse(a));
 }
 
-// Issue 18: both stand-ins coupled implicitly. Every step repeats its corrector, and the
-// structure's momentum still equals the impulse the fluid handed out, which is now
-// dt x (f^n + f^{n+1}) / 2 per step with f^{n+1} the committed (last) iteration's loads: a
-// stand-in that counted every iteration, or the first one, misses by far more than 1e-12.
+// Both stand-ins coupled implicitly. Every step is repeated, and the structure's momentum still
+// equals the impulse the fluid handed out, dt x the last iteration's loads per step: a stand-in
+// that counted every iteration, or the first one, misses by far more than 1e-12.
 TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
   std::string a = fresh_dir("implicit");
   ASSERT_EQ(run_launcher(a, "", "standin_implicit.case"), 0)
@@ -101,15 +100,15 @@ TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
   }
   EXPECT_EQ(rows, 50);
   ASSERT_NO_FATAL_FAILURE(expect_momentum_equals_impulse(a));
-  // The last CORRECT's loads were evaluated at the trial end state, which the committed state
-  // equals up to the residual (loads at the mid-step state miss by 1e-2: the explicit run's gap).
+  // The last trial end state the fluid was sent equals the committed state up to the residual
+  // (a fluid left with the first trial would miss by about the residual of the first iteration).
   auto gap = numbers(a + "/fluid/fluid_commit_gap.txt");
   ASSERT_EQ(gap.size(), 1u);
   EXPECT_LT(gap[0], 1e-6);
   const auto I = numbers(a + "/fluid/fluid_impulse.txt");
   std::printf(
       "implicit stand-ins: %d steps, %.2f correctors per step, impulse %.17g %.17g, "
-      "last CORRECT loads vs committed state %.3g\n",
+      "last trial vs committed state (as loads) %.3g\n",
       rows, double(total) / rows, I[0], I[1], gap[0]);
 }
 

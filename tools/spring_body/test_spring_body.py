@@ -12,11 +12,8 @@ fluid and coupler through `ffsi run --structure` on plate_on_spring.case (L/dx =
  2. coupled implicitly: the same case with a coupling.iterations block (IQN-ILS, tolerance
     1e-4) and a light plate (--mass 0.01, lambda = 0.01): the run completes, steps iterate
     (coupling_steps.csv iterations >= 2, residual <= tolerance, the plate's correctors per step
-    = the coupler's), and the loads balance: the plate integrates each step under
-    (f^n + f^{n+1}) / 2, f^n its PREDICT loads, f^{n+1} the fluid's last end-of-step loads (the
-    series' cd, cl), so sum_n dt_n F_plate^n = sum_n dt_n (P^n + F_pair^n) / 2 to TOL; and
-    P^{n+1} = F_pair^n (next PREDICT at the committed wall, end loads at the last trial wall:
-    apart by the residual) to TOL_NEXT of max |F|;
+    = the coupler's), and the loads balance as in 1: the plate integrates each step under the
+    fluid's last CORRECT loads (the series' cd, cl), whatever the number of correctors;
  3. the three misbehaviours (--misbehave): wrong protocol version in the Handshake and in a
     later message, an array one particle short, silence past the heartbeat limit: each ends the
     run within its time limit, with the named error in the launcher's message and in all three
@@ -41,10 +38,6 @@ HEARTBEAT_TIMEOUT = 1.5  # the case's coupling.heartbeat_timeout
 # far more (>= 1e-2).
 TOL = 1e-6
 ITERATIONS = "iterations { acceleration: IQN_ILS tolerance: 1e-4 }"
-# The wall the fluid's end-of-step loads saw and the committed one differ by the converged
-# residual (<= 1e-4 of the step's motion): measured 9e-6 of max |F|. Loads of another step (a
-# row shifted) differ by >= 5e-2.
-TOL_NEXT = 1e-4
 # name: (launcher status, words in every log, time limit in s). The silent plate
 # sleeps 2 heartbeat limits + 1 s, then reads why the run ended; the others end at once.
 MISBEHAVIOURS = {
@@ -122,14 +115,6 @@ def coupled(build, out, implicit=False):
     for axis, coefficient in (("x", "cd"), ("y", "cl")):
         fluid = [0.5 * c for c in column(series, coefficient)]
         plate = column(body, "load_" + axis)
-        if implicit:
-            predict = column(body, "predict_" + axis)
-            nxt = max(abs(p - f) for p, f in zip(predict[1:], fluid)) / max(map(abs, fluid))
-            good = nxt <= TOL_NEXT
-            ok &= good
-            print("PREDICT %s of step n+1 vs the fluid's end loads of step n: %.3g of max |F| "
-                  "(<= %g) %s" % (axis, nxt, TOL_NEXT, "ok" if good else "FAIL"))
-            fluid = [0.5 * (p + f) for p, f in zip(predict, fluid)]
         i_fluid = sum(f * h for f, h in zip(fluid, dt_fluid))
         i_plate = sum(f * h for f, h in zip(plate, dt_body))
         scale = sum(abs(f) * h for f, h in zip(fluid, dt_fluid))

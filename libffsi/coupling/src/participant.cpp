@@ -242,7 +242,7 @@ Command Participant::next() {
   const bool maybe_again = implicit_ && stage_ == CORRECT;
   bool fluid = cfg_.role == FLUID;
   auto read_state = [&](InterfaceState& into, Stage at, const char* what) {
-    Envelope s = maybe_again && &into == &state_
+    Envelope s = maybe_again
                      ? receive_expected(Envelope::kInterfaceState, step, COMMIT,
                                         Envelope::kInterfaceState, CORRECT)
                      : receive_expected(Envelope::kInterfaceState, step, at);
@@ -252,9 +252,8 @@ Command Participant::next() {
     return s.stage();
   };
   if (fluid && stage != PREDICT) {
+    // Implicit CORRECT: the state is the trial end-of-step state (protocol.md).
     stage = read_state(state_, stage, "interface state");
-    // Implicit CORRECT: the mid-step state, then the trial end-of-step state (protocol.md).
-    if (implicit_ && stage == CORRECT) read_state(end_state_, CORRECT, "end-of-step state");
   }
   if (!fluid && stage != COMMIT) {
     Envelope l = receive_expected(Envelope::kInterfaceLoads, step, stage);

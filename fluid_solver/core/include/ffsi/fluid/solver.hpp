@@ -130,14 +130,13 @@ class FluidSolver {
   Real estimate_dt() const;
   void predict(Real dt);
   void correct(Real dt);
-  // Implicit coupling: the coupler may order the corrector again with a new interface state.
-  // With repeats on, correct() keeps the predicted state (t^n+1/2, on the backend: no host copy)
-  // and recorrect() starts from it again, so the k-th corrector equals the first one run with
-  // the k-th wall. end_of_step_loads() evaluates the wall loads at the corrected state
-  // (t^n+1) with the walls as last set; the state and the rates stay as the corrector left them.
-  void set_corrector_repeats(bool on) { repeats_ = on; }
-  void recorrect(Real dt);
-  void end_of_step_loads();
+  // Implicit coupling: the coupler may order the step again with a new interface state. With
+  // repeats on, predict() keeps what the step's start state needs beyond the predictor's own
+  // copy of x, u, rho (on the backend: no host copy), and repredict() starts the step from t^n
+  // again: the k-th repredict() + correct() equals a first predict() + correct() run with the
+  // k-th walls, bit for bit (the open boundaries emit only at predict()).
+  void set_step_repeats(bool on) { repeats_ = on; }
+  void repredict(Real dt);
   // Throws std::runtime_error naming step, particle id and field if the state is bad; the
   // caller can still write last_good_host().
   void commit();
@@ -159,7 +158,7 @@ class FluidSolver {
   FluidView<D> fview() const;
   WallView<D> wview() const;
   void rates(double t);
-  void corrector(Real dt);
+  void predictor(Real dt);  // rates at t^n, then the half step (predict() and repredict())
   void ke_update(Real dt, bool predictor);
   void open_boundary_step();
 
@@ -201,11 +200,11 @@ class FluidSolver {
   // Implicit coupling: the predicted state the correctors start from, and the counters as they
   // were before the first corrector.
   bool repeats_ = false;
-  struct Predicted {
-    Arr<Vd> x, u, grad_rho;
-    Arr<Real> rho, k, eps;
+  struct StepStart {  // t^n, beside x0_, u0_, rho0_ (repeats only)
+    Arr<Vd> grad_rho;
+    Arr<Real> k, eps;
     long guard_hits = 0, ke_floor_events = 0;
-  } predicted_;
+  } start_;
 };
 
 }  // namespace ffsi::fluid

@@ -372,8 +372,32 @@ void FluidSolver<Exec, D>::predict(Real dt) {
   if (ob_.count > 0) open_boundary_step();
   sort_fluid();
   times.sort += lap(t0);
+  if (repeats_) {
+    // What the predictor does not keep itself (x, u, rho of t^n stay in x0_, u0_, rho0_).
+    auto& s = start_;
+    s.grad_rho.copy_from(grad_rho_);
+    if (ke_) s.k.copy_from(ke_->k), s.eps.copy_from(ke_->eps);
+    s.guard_hits = guard_hits_, s.ke_floor_events = ke_floor_events_;
+  }
+  predictor(dt);
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::repredict(Real dt) {
+  if (!repeats_) throw std::logic_error("FluidSolver::repredict without set_step_repeats");
+  // Back to t^n: the same particles in the same order (the open boundaries emitted and removed
+  // at predict(), the cell sort stays valid), so no re-sort and no second emission.
+  const auto& s = start_;
+  x_.copy_from(x0_), u_.copy_from(u0_), rho_.copy_from(rho0_), grad_rho_.copy_from(s.grad_rho);
+  if (ke_) ke_->k.copy_from(s.k), ke_->eps.copy_from(s.eps);
+  guard_hits_ = s.guard_hits, ke_floor_events_ = s.ke_floor_events;
+  predictor(dt);
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::predictor(Real dt) {
   rates(time_);
-  t0 = clock::now();
+  auto t0 = clock::now();
   parallel_for(
       Exec{}, n_,
       PredictFn<D>{grid_, Real(0.5) * dt, kind_.data(), drho_.data(), acc_.data(), x_.data(),
@@ -394,41 +418,6 @@ void FluidSolver<Exec, D>::ke_update(Real dt, bool predictor) {
 
 template <class Exec, int D>
 void FluidSolver<Exec, D>::correct(Real dt) {
-  if (repeats_) {
-    auto& p = predicted_;
-    p.x.copy_from(x_), p.u.copy_from(u_), p.rho.copy_from(rho_), p.grad_rho.copy_from(grad_rho_);
-    if (ke_) p.k.copy_from(ke_->k), p.eps.copy_from(ke_->eps);
-    p.guard_hits = guard_hits_, p.ke_floor_events = ke_floor_events_;
-  }
-  corrector(dt);
-}
-
-template <class Exec, int D>
-void FluidSolver<Exec, D>::recorrect(Real dt) {
-  if (!repeats_) throw std::logic_error("FluidSolver::recorrect without set_corrector_repeats");
-  const auto& p = predicted_;
-  x_.copy_from(p.x), u_.copy_from(p.u), rho_.copy_from(p.rho), grad_rho_.copy_from(p.grad_rho);
-  if (ke_) ke_->k.copy_from(p.k), ke_->eps.copy_from(p.eps);
-  guard_hits_ = p.guard_hits, ke_floor_events_ = p.ke_floor_events;
-  corrector(dt);
-}
-
-template <class Exec, int D>
-void FluidSolver<Exec, D>::end_of_step_loads() {
-  // The loads need the fluid's pressure, velocity and position next to the wall, not its rates:
-  // one loop over the wall particles' fluid neighbours (the rates stay the corrector's, and so
-  // does the Shepard acceleration of Eq. 28's accel_plus/minus).
-  auto t0 = clock::now();
-  sort_walls();
-  if (nw_ > 0)
-    parallel_for(Exec{}, nw_,
-                 WallLoadsFn<D>{P_, grid_, fview(), wview(), acc_.data(), force_s_.data(),
-                                fvis_s_.data(), accp_s_.data(), accm_s_.data()});
-  times.loads += lap(t0);
-}
-
-template <class Exec, int D>
-void FluidSolver<Exec, D>::corrector(Real dt) {
   rates(time_ + 0.5 * double(dt));
   auto t0 = clock::now();
   parallel_for(Exec{}, n_,

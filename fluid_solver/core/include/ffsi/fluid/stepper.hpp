@@ -36,11 +36,9 @@ class FluidStepper {
   virtual Real estimate_dt() const = 0;
   virtual void predict(Real dt) = 0;
   virtual void correct(Real dt) = 0;
-  // Implicit coupling (FluidSolver): keep the predicted state, repeat the corrector from it,
-  // and the wall loads at the end of the step.
-  virtual void set_corrector_repeats(bool on) = 0;
-  virtual void recorrect(Real dt) = 0;
-  virtual void end_of_step_loads() = 0;
+  // Implicit coupling (FluidSolver): keep the step's start state and predict again from it.
+  virtual void set_step_repeats(bool on) = 0;
+  virtual void repredict(Real dt) = 0;
   virtual void commit() = 0;
   virtual double time() const = 0;
   virtual long step() const = 0;

@@ -35,9 +35,8 @@ class StepperImpl final : public FluidStepper<D> {
   Real estimate_dt() const override { return s_.estimate_dt(); }
   void predict(Real dt) override { s_.predict(dt); }
   void correct(Real dt) override { s_.correct(dt); }
-  void set_corrector_repeats(bool on) override { s_.set_corrector_repeats(on); }
-  void recorrect(Real dt) override { s_.recorrect(dt); }
-  void end_of_step_loads() override { s_.end_of_step_loads(); }
+  void set_step_repeats(bool on) override { s_.set_step_repeats(on); }
+  void repredict(Real dt) override { s_.repredict(dt); }
   void commit() override { s_.commit(); }
   double time() const override { return s_.time(); }
   long step() const override { return s_.step(); }

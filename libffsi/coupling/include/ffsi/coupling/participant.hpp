@@ -80,11 +80,9 @@ class Participant {
 
   // Blocks until the coupler orders the next stage (checked against the stage sequence).
   Command next();
-  // FLUID: the latest wall state (t^n for PREDICT, t^n+dt/2 for CORRECT, t^{n+1} at COMMIT).
+  // FLUID: the latest wall state (t^n for PREDICT, t^n+dt/2 for CORRECT, t^{n+1} at COMMIT; in
+  // an implicitly coupled run's CORRECT, the trial state at t^{n+1}: docs/protocol.md).
   const InterfaceState& state() const { return state_; }
-  // FLUID, CORRECT of an implicitly coupled run: the trial wall state at t^{n+1}; the loads sent
-  // back are then evaluated with it, at the end of the step (docs/protocol.md).
-  const InterfaceState& end_state() const { return end_state_; }
   // The coupler's HandshakeReply said this run couples implicitly (needs kImplicitCapability).
   bool implicit_coupling() const { return implicit_; }
   // STRUCTURE: the loads for the current PREDICT/CORRECT stage.
@@ -139,7 +137,7 @@ class Participant {
   Stage stage_ = SETUP;  // the last stage completed
   bool finalized_ = false;
   InterfaceDefinition def_;
-  InterfaceState state_, end_state_;
+  InterfaceState state_;
   InterfaceLoads loads_;
 };
 

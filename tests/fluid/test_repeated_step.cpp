@@ -1,6 +1,6 @@
-// Implicit coupling repeats the fluid's corrector with new wall data (FluidSolver::recorrect):
-// the k-th corrector must equal the first one run with the k-th wall, bit for bit, and the
-// end-of-step loads must leave the state, commit() and the next step as they were.
+// Implicit coupling repeats the fluid's step with new wall data (FluidSolver::repredict, then
+// correct): the k-th repeat must equal a first predict + correct run with the k-th walls, bit for
+// bit, and commit and take the next step as that run does.
 #include <gtest/gtest.h>
 
 #include "tgv_common.hpp"
@@ -28,7 +28,7 @@ FluidSolver<Cpu, 2> scene(bool repeats) {
   p1[0] = 1;
   s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, false));
   s.compute_wall_loads = true;
-  s.set_corrector_repeats(repeats);
+  s.set_step_repeats(repeats);
   return s;
 }
 
@@ -88,23 +88,28 @@ std::vector<V<2>> wall_x(int n, Real dx) {
 
 }  // namespace
 
-TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
+TEST(RepeatedStep, KthRepeatEqualsAFirstStepWithTheKthWalls) {
   const Real dt = Real(2e-4);
   auto ref = scene(false), it = scene(true);
   const auto x0 = wall_x(it.num_walls(), it.params().dx);
   const std::vector<V<2>> n = up_normals(it.num_walls());
-  for (auto* s : {&ref, &it}) {
-    move_wall(*s, x0, n, 0, 0);
-    s->predict(dt);
-  }
-  // `it` runs two correctors with other walls first, then the reference's.
+  // `it` runs its step with other walls (at the start and midway) twice first, then the
+  // reference's; the wall velocity at the start differs from the committed one, as in a repeat.
+  move_wall(it, x0, n, 0, Real(0.3));
+  it.predict(dt);
   move_wall(it, x0, n, Real(0.02), Real(0.5));
   it.correct(dt);
   const Snapshot other = snap(it);
+  move_wall(it, x0, n, 0, Real(-0.4));
+  it.repredict(dt);
   move_wall(it, x0, n, Real(-0.01), Real(-0.4));
-  it.recorrect(dt);
+  it.correct(dt);
+  move_wall(it, x0, n, 0, Real(0.05));
+  it.repredict(dt);
   move_wall(it, x0, n, Real(0.001), Real(0.05));
-  it.recorrect(dt);
+  it.correct(dt);
+  move_wall(ref, x0, n, 0, Real(0.05));
+  ref.predict(dt);
   move_wall(ref, x0, n, Real(0.001), Real(0.05));
   ref.correct(dt);
   const Snapshot a = snap(ref), b = snap(it);
@@ -118,31 +123,8 @@ TEST(RepeatedCorrector, KthCorrectorEqualsAFirstCorrectorWithTheKthWall) {
   expect_same_commit_and_next_step(ref, it, dt);
 }
 
-TEST(RepeatedCorrector, EndOfStepLoadsChangeNothingButTheLoads) {
-  const Real dt = Real(2e-4);
-  auto ref = scene(false), it = scene(true);
-  const auto x0 = wall_x(it.num_walls(), it.params().dx);
-  const std::vector<V<2>> n = up_normals(it.num_walls());
-  for (auto* s : {&ref, &it}) {
-    move_wall(*s, x0, n, 0, Real(0.2));
-    s->predict(dt);
-    s->correct(dt);
-  }
-  const Snapshot before = snap(it);
-  move_wall(it, x0, n, Real(0.004), Real(0.2));  // the trial end state
-  it.end_of_step_loads();
-  const Snapshot after = snap(it);
-  double dload = 0;
-  for (std::size_t m = 0; m < after.force.size(); ++m)
-    dload = std::max(dload, double(norm(after.force[m] - before.force[m])));
-  EXPECT_GT(dload, 0.0);  // the loads are new (end-of-step state, moved wall)
-  // ...and the state, the next dt and the next step are those of a run without them.
-  move_wall(it, x0, n, 0, Real(0.2));
-  expect_same_commit_and_next_step(ref, it, dt);
-}
-
-TEST(RepeatedCorrector, RecorrectWithoutRepeatsIsRefused) {
+TEST(RepeatedStep, RepredictWithoutRepeatsIsRefused) {
   auto s = scene(false);
   s.predict(Real(1e-4));
-  EXPECT_THROW(s.recorrect(Real(1e-4)), std::logic_error);
+  EXPECT_THROW(s.repredict(Real(1e-4)), std::logic_error);
 }
