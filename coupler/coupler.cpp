@@ -313,20 +313,28 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& pre
         accelerator_->end_step();
         return out;
       }
-      std::ostringstream h;
+      std::ostringstream h;  // 6 significant digits: a tolerance of 1e-12 stays readable
+      h << "step " << step_ << " (t = " << t << "): the coupling iterations did not converge in "
+        << iterations_ << " correctors (residual " << residual_
+        << " > coupling.iterations.tolerance " << it.tolerance() << "; history ";
       for (std::size_t i = 0; i < history.size(); ++i) h << (i ? ", " : "") << history[i];
-      const std::string what = "step " + std::to_string(step_) + " (t = " + std::to_string(t) +
-                               "): the coupling iterations did not converge in " +
-                               std::to_string(iterations_) + " correctors (residual " +
-                               std::to_string(residual_) + " > coupling.iterations.tolerance " +
-                               std::to_string(it.tolerance()) + "; history " + h.str() + ")";
+      h << ")";
+      const std::string what = h.str();
       if (it.on_non_convergence() == casefile::CouplingSection::Iterations::ACCEPT) {
         // The step's columns describe a map the accelerator failed on: not kept for reuse.
         std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n", what.c_str());
         ++unconverged_steps_;
         return out;
       }
-      abort(what, COUPLER);
+      // Where to resume with other settings (restart_identity: these may change on restart).
+      abort(what + (checkpoint_step_ >= 0
+                        ? "; the last checkpoint is step " + std::to_string(checkpoint_step_) +
+                              ": `ffsi run CASE --restart RUN_DIR` resumes from it, with "
+                              "coupling.iterations tolerance, max_iterations or "
+                              "on_non_convergence changed if wanted"
+                        : "; no checkpoint was written (coupling.checkpoint_every_steps or "
+                          "_seconds)"),
+            COUPLER);
     }
     // A stall: four correctors without halving the best residual of those before them. The
     // fluid's map is not smooth in the wall position (the penetration guard and the thin-wall
@@ -385,6 +393,7 @@ void Coupler::write_checkpoint(double t, double next_write, double dt_f, double 
     abort(std::string("cannot write the checkpoint: ") + e.what(), COUPLER);
   }
   last_checkpoint_ = Clock::now();
+  checkpoint_step_ = step_;
   std::fprintf(stderr, "coupler: checkpoint at step %lld, t=%.17g\n", (long long)step_, t);
 }
 
@@ -397,6 +406,7 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
   if (restarting) {
     if (o_.checkpoint_dir.empty()) throw CouplingError("coupler: restart without a checkpoint dir");
     restore(t, next_write);
+    checkpoint_step_ = o_.restart_step;
     if ((s.max_steps() > 0 && step_ >= s.max_steps()) ||
         (o_.end_time > 0 && t >= o_.end_time * (1 - 1e-12)))
       throw CouplingError(

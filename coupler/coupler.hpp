@@ -119,6 +119,7 @@ class Coupler {
   Stage stage_ = SETUP;
   double saved_dt_f_ = 0;  // the fluid's proposal at the checkpoint restarted from
   std::chrono::steady_clock::time_point last_checkpoint_;
+  long long checkpoint_step_ = -1;  // the step of the last complete checkpoint (-1: none)
   const std::atomic<bool>* stop_requested_ = nullptr;  // run()'s flag (SIGINT / SIGTERM)
   // Implicit coupling only: the committed interface state t^n, the accelerator (its history
   // spans steps, so it is checkpointed), and the last step's correctors and residual.

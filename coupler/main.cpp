@@ -73,9 +73,7 @@ int main(int argc, char** argv) {
     } else if (std::getenv("FFSI_RESTART_STEP")) {
       throw std::invalid_argument("--restart needs --out or --checkpoint-dir");
     }
-    std::string text;
-    google::protobuf::TextFormat::PrintToString(c, &text);
-    o.case_hash = ffsi::io::fnv1a_hex(text);
+    o.case_hash = ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity(c));
     o.end_time = c.end_time();
     o.field_interval = c.output().field_interval();
     if (o.end_time <= 0 && o.section.max_steps() <= 0)

@@ -29,3 +29,11 @@ endforeach()
 # The checkpoint file format and series resume on their own (libffsi/io).
 ffsi_add_gtest(test_checkpoint_io LABEL unit TIMEOUT 60 SOURCES test_checkpoint_io.cpp
                LIBS ffsi_io)
+
+# A run stopped by a non-converging step resumes with other coupling.iterations settings
+# (tolerance, max_iterations, on_non_convergence), bit-identical with its own (~15 s).
+add_test(NAME reliability.restart_iterations
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart_iterations.py
+                 ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/reliability/restart_iterations)
+set_tests_properties(reliability.restart_iterations PROPERTIES LABELS coupled TIMEOUT 300
+  ENVIRONMENT "OMP_NUM_THREADS=2" RUN_SERIAL TRUE)

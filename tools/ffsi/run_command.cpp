@@ -278,9 +278,7 @@ int ffsi_run_main(int argc, char** argv) {
   ffsi::io::CheckpointManifest manifest;
   if (!restart_dir.empty()) {
     try {
-      std::string text;
-      google::protobuf::TextFormat::PrintToString(c, &text);
-      manifest = check_restart(out, c, ffsi::io::fnv1a_hex(text));
+      manifest = check_restart(out, c, ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity(c)));
     } catch (const std::exception& e) {
       std::fprintf(stderr, "ffsi run: cannot restart: %s\n", e.what());
       return 2;

@@ -1,5 +1,6 @@
 // `ffsi check` output: the case as the solvers will see it, in the same text format (so it can
 // be pasted back), with defaults marked and units from the schema.
+#include <google/protobuf/text_format.h>
 #include <sstream>
 
 #include "ffsi/case/case_loader.hpp"
@@ -63,6 +64,17 @@ void print(const pb::Message& m, int depth, std::ostringstream& os) {
 }
 
 }  // namespace
+
+std::string restart_identity(const Case& c) {
+  Case k = c;
+  if (k.coupling().has_iterations()) {
+    auto* it = k.mutable_coupling()->mutable_iterations();
+    it->clear_tolerance(), it->clear_max_iterations(), it->clear_on_non_convergence();
+  }
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(k, &text);
+  return text;
+}
 
 std::string print_resolved(const LoadedCase& loaded, const std::vector<DerivedQuantity>& derived) {
   std::ostringstream os;

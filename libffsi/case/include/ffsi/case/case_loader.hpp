@@ -88,4 +88,10 @@ std::vector<std::string> validate(const LoadedCase& loaded);
 std::string print_resolved(const LoadedCase& loaded,
                            const std::vector<DerivedQuantity>& derived = {});
 
+// What a restart must match: the case in text format without the settings a restart may change
+// (coupling.iterations' tolerance, max_iterations and on_non_convergence: they decide only when
+// a step's iterations end, not the state a checkpoint holds). Its hash is the checkpoint's
+// case_hash, so a run stopped by a non-converging step can resume with other such settings.
+std::string restart_identity(const Case& c);
+
 }  // namespace ffsi::casefile
