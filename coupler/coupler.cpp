@@ -336,23 +336,15 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& pre
                           "_seconds)"),
             COUPLER);
     }
-    // A stall: four correctors without halving the best residual of those before them. The
-    // fluid's map is not smooth in the wall position (the penetration guard and the thin-wall
-    // pair test switch particle by particle), and secants taken across such a switch can hold
-    // the quasi-Newton step in a cycle; the accelerator starts again from a relaxed step.
-    const std::size_t n = history.size();
-    if (n >= 6) {
-      const double before = *std::min_element(history.begin(), history.end() - 4);
-      const double recent = *std::min_element(history.end() - 4, history.end());
-      if (recent > 0.5 * before && n % 4 == 2) {
-        accelerator_ = std::make_unique<Accelerator>(accelerator_->settings(), z_in.size());
-        accelerator_->begin_step();
-        ++accelerator_restarts_;
-        std::fprintf(stderr,
-                     "coupler: step %lld: the iterations stalled (residual %.3g, %.3g before); "
-                     "accelerator restarted\n",
-                     (long long)step_, recent, before);
-      }
+    // A stall (iterations_stalled): the accelerator starts again from a relaxed step.
+    if (iterations_stalled(history)) {
+      accelerator_ = std::make_unique<Accelerator>(accelerator_->settings(), z_in.size());
+      accelerator_->begin_step();
+      ++accelerator_restarts_;
+      std::fprintf(stderr,
+                   "coupler: step %lld: the iterations stalled (residual %.3g after %d "
+                   "correctors); accelerator restarted\n",
+                   (long long)step_, residual_, iterations_);
     }
     trial = state_of(accelerator_->next(z_in, z_out), dt, out, t + dt, dim);
   }

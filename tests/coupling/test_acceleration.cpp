@@ -459,3 +459,23 @@ TEST(CouplingAcceleration, BadSettingsAndVectorsAreRefusedByName) {
   EXPECT_EQ(next_refusal(Vector(kN, 0.0), Vector(kN, 1.0)), "");
   EXPECT_EQ(acc.columns(), 0);
 }
+
+// The stall check behind the coupler's accelerator restart: a cycle that has not halved the best
+// earlier residual in four iterations is a stall, progress is not, and the check runs at 6, 10,
+// 14 ... iterations only.
+TEST(CouplingAcceleration, StallIsACycleThatDoesNotHalveTheBestEarlierResidual) {
+  using ffsi::coupling::iterations_stalled;
+  const std::vector<double> cycle = {0.5, 0.05, 0.03, 0.04, 0.03, 0.04};  // best 0.05 -> 0.03
+  EXPECT_TRUE(iterations_stalled(cycle));
+  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.02, 0.04, 0.03, 0.04}));  // 0.02 halved 0.05
+  EXPECT_FALSE(iterations_stalled({0.5, 0.25, 0.12, 0.06, 0.03, 0.015}));  // converging
+  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.03, 0.04, 0.03}));        // too early
+  std::vector<double> seven = cycle;
+  seven.push_back(0.03);
+  EXPECT_FALSE(iterations_stalled(seven));  // between checks
+  std::vector<double> ten = cycle;
+  for (double r : {0.035, 0.04, 0.035, 0.04}) ten.push_back(r);  // best 0.03 -> 0.035
+  EXPECT_TRUE(iterations_stalled(ten));
+  ten.back() = 0.01;  // a restarted accelerator that got going
+  EXPECT_FALSE(iterations_stalled(ten));
+}

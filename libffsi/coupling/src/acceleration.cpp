@@ -406,4 +406,12 @@ void Accelerator::restore(const std::vector<double>& s) {
   while (reused_.size() > static_cast<std::size_t>(settings_.reuse_steps)) reused_.pop_back();
 }
 
+bool iterations_stalled(const std::vector<double>& residuals) {
+  const std::size_t n = residuals.size();
+  if (n < 6 || n % 4 != 2) return false;
+  const double before = *std::min_element(residuals.begin(), residuals.end() - 4);
+  const double recent = *std::min_element(residuals.end() - 4, residuals.end());
+  return recent > 0.5 * before;
+}
+
 }  // namespace ffsi::coupling

@@ -141,4 +141,11 @@ class Accelerator {
   int columns_in_use_ = 0;
 };
 
+// A stall: the residuals of this step's iterations (oldest first) have not halved the best one
+// before the last four in those four. Checked at 6, 10, 14, ... iterations, so that a restarted
+// accelerator gets four iterations of its own before the next check. A fluid whose response is
+// not smooth in the wall position (switches particle by particle) can hold the quasi-Newton
+// step in such a cycle; the coupler then restarts the accelerator from a relaxed step.
+bool iterations_stalled(const std::vector<double>& residuals);
+
 }  // namespace ffsi::coupling
