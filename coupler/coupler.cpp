@@ -297,7 +297,8 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& pre
     c.mutable_step_control()->set_iteration(uint32_t(k));
     send_to(fluid_, end, step_, CORRECT);
     send_to(fluid_, c, step_, CORRECT);
-    InterfaceState out = structure_stage(fluid_loads(CORRECT), c, CORRECT);
+    InterfaceLoads loads = fluid_loads(CORRECT);
+    InterfaceState out = structure_stage(loads, c, CORRECT);
     const std::vector<double> z_in = interface_vector(trial, dt), z_out = interface_vector(out, dt);
     const double r = distance(z_out, z_in), scale = distance(z_out, z_committed);
     residual_ = r == 0 ? 0 : (scale > 0 ? r / scale : std::numeric_limits<double>::infinity());
@@ -311,6 +312,7 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& pre
         // The converged pair is one more secant of this step's map: filed for the next steps.
         (void)accelerator_->next(z_in, z_out);
         accelerator_->end_step();
+        last_loads_ = std::move(loads);
         return out;
       }
       std::ostringstream h;  // 6 significant digits: a tolerance of 1e-12 stays readable
@@ -324,6 +326,7 @@ InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& pre
         // The step's columns describe a map the accelerator failed on: not kept for reuse.
         std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n", what.c_str());
         ++unconverged_steps_;
+        last_loads_ = std::move(loads);
         return out;
       }
       // Where to resume with other settings (restart_identity: these may change on restart).
@@ -354,9 +357,13 @@ void Coupler::restore_accelerator() {
   const std::string path = io::checkpoint_path(o_.checkpoint_dir, "coupler", o_.restart_step);
   try {
     io::CheckpointReader r(path);
-    std::vector<double> a;
+    std::vector<double> a, f;
     r.get("accelerator", a);
     accelerator_->restore(a);
+    r.get("last_loads", f);
+    last_loads_.Clear();
+    last_loads_.set_kind(load_kind());
+    for (double v : f) last_loads_.add_force(v);
   } catch (const std::exception& e) {
     throw CouplingError(std::string("coupler: cannot restart the coupling iterations: ") +
                         e.what());
@@ -373,7 +380,11 @@ void Coupler::write_checkpoint(double t, double next_write, double dt_f, double 
     w.attribute("dt_structure", dt_s);
     // The accelerator's history from earlier steps (IQN-ILS columns, Aitken's factor) shapes the
     // next steps: without it a restart would not be bit-identical.
-    if (accelerator_) w.put("accelerator", accelerator_->state());
+    if (accelerator_) {
+      w.put("accelerator", accelerator_->state());
+      w.put("last_loads", std::vector<double>(last_loads_.force().begin(),
+                                              last_loads_.force().end()));
+    }
     w.commit();
     // Both peers acknowledged this COMMIT after writing theirs: the step is complete.
     io::CheckpointManifest m{o_.run_id, o_.case_hash, step_, t, {}};
@@ -491,7 +502,15 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     sc->set_time(t);
     sc->set_dt(dt);
     send_to(fluid_, c, step_, PREDICT);
-    InterfaceState predicted = structure_stage(fluid_loads(PREDICT), c, PREDICT);
+    InterfaceLoads at_start = fluid_loads(PREDICT);
+    if (accelerator_ && last_loads_.force_size() > 0) {
+      // Coupled implicitly, the fluid answers PREDICT without running its predictor (after its
+      // first step); the structure's predictor, which gives only the first trial, takes the
+      // loads of the last step's last iteration instead.
+      at_start = last_loads_;
+      at_start.set_time(t);
+    }
+    InterfaceState predicted = structure_stage(std::move(at_start), c, PREDICT);
 
     stage_ = CORRECT;
     Envelope fs;

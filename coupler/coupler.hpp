@@ -124,6 +124,9 @@ class Coupler {
   // Implicit coupling only: the committed interface state t^n, the accelerator (its history
   // spans steps, so it is checkpointed), and the last step's correctors and residual.
   InterfaceState committed_;
+  // Implicit: the loads of the last step's last iteration, the structure's next predictor's
+  // (the fluid skips its own predictor then; in the checkpoint for a bit-identical restart).
+  InterfaceLoads last_loads_;
   std::unique_ptr<Accelerator> accelerator_;
   int iterations_ = 1;
   double residual_ = 0;

@@ -490,6 +490,7 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
   Participant p(cfg);
   try {
     InterfaceNow wall, committed;  // the latest state, and the step's start (implicit only)
+    bool have_loads = false;       // implicit: the wall loads have been computed once
     CoupledFluid c = set_up(p, scene, backend, restart, cfg.run_id, wall);
     FluidStepper<D>& s = *c.solver;
     CoupledOutput output(out, restart, scene, s, F.reference_length(), F.reference_velocity(),
@@ -511,8 +512,16 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
       }
       s.set_wall_state(kInterface, wall.x, wall.u, wall.n);
       if (cmd.stage == PREDICT) {
-        if (p.implicit_coupling()) committed = wall;
-        s.predict(Real(cmd.dt));
+        if (p.implicit_coupling()) {
+          // Every iteration repeats the step from t^n, and the coupler hands the structure's
+          // predictor the loads of the last step's last iteration: the predictor is needed only
+          // for the loads of the first step this process takes (and leaves no trace).
+          committed = wall;
+          have_loads ? s.begin_step() : s.predict(Real(cmd.dt));
+          have_loads = true;
+        } else {
+          s.predict(Real(cmd.dt));
+        }
         loads.send(p, s);
       } else if (cmd.stage == CORRECT) {
         s.correct(Real(cmd.dt));

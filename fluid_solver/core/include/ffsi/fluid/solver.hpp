@@ -137,6 +137,9 @@ class FluidSolver {
   // k-th walls, bit for bit (the open boundaries emit only at predict()).
   void set_step_repeats(bool on) { repeats_ = on; }
   void repredict(Real dt);
+  // predict() without its predictor: the open boundaries' emission, the sort and, with repeats
+  // on, the step's start kept. What an implicit step needs before its first repredict().
+  void begin_step();
   // Throws std::runtime_error naming step, particle id and field if the state is bad; the
   // caller can still write last_good_host().
   void commit();

@@ -368,18 +368,24 @@ Real FluidSolver<Exec, D>::estimate_dt() const {
 
 template <class Exec, int D>
 void FluidSolver<Exec, D>::predict(Real dt) {
+  begin_step();
+  predictor(dt);
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::begin_step() {
   auto t0 = clock::now();
   if (ob_.count > 0) open_boundary_step();
   sort_fluid();
   times.sort += lap(t0);
   if (repeats_) {
-    // What the predictor does not keep itself (x, u, rho of t^n stay in x0_, u0_, rho0_).
+    // The step's start t^n: x, u, rho where the predictor keeps them too, and the rest.
+    x0_.copy_from(x_), u0_.copy_from(u_), rho0_.copy_from(rho_);
     auto& s = start_;
     s.grad_rho.copy_from(grad_rho_);
     if (ke_) s.k.copy_from(ke_->k), s.eps.copy_from(ke_->eps);
     s.guard_hits = guard_hits_, s.ke_floor_events = ke_floor_events_;
   }
-  predictor(dt);
 }
 
 template <class Exec, int D>

@@ -39,6 +39,7 @@ class FluidStepper {
   // Implicit coupling (FluidSolver): keep the step's start state and predict again from it.
   virtual void set_step_repeats(bool on) = 0;
   virtual void repredict(Real dt) = 0;
+  virtual void begin_step() = 0;
   virtual void commit() = 0;
   virtual double time() const = 0;
   virtual long step() const = 0;
