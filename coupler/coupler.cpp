@@ -281,8 +281,8 @@ InterfaceState Coupler::structure_stage(InterfaceLoads loads, Envelope& control,
   return std::move(*x.got.mutable_interface_state());
 }
 
-InterfaceState Coupler::iterate_corrector(Envelope& c, const InterfaceState& predicted, double t,
-                                          double dt) {
+InterfaceState Coupler::iterate_step(Envelope& c, const InterfaceState& predicted, double t,
+                                     double dt) {
   const auto& it = o_.section.iterations();
   const int dim = int(dimension_);
   const std::vector<double> z_committed = interface_vector(committed_, dt);
@@ -382,8 +382,8 @@ void Coupler::write_checkpoint(double t, double next_write, double dt_f, double 
     // next steps: without it a restart would not be bit-identical.
     if (accelerator_) {
       w.put("accelerator", accelerator_->state());
-      w.put("last_loads", std::vector<double>(last_loads_.force().begin(),
-                                              last_loads_.force().end()));
+      w.put("last_loads",
+            std::vector<double>(last_loads_.force().begin(), last_loads_.force().end()));
     }
     w.commit();
     // Both peers acknowledged this COMMIT after writing theirs: the step is complete.
@@ -516,7 +516,7 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     Envelope fs;
     InterfaceState end_state;
     if (accelerator_) {
-      end_state = iterate_corrector(c, predicted, t, dt);
+      end_state = iterate_step(c, predicted, t, dt);
       sc->set_iteration(0);  // the COMMIT's order is not an iteration
     } else {
       *fs.mutable_interface_state() = std::move(predicted);

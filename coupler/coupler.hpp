@@ -92,12 +92,11 @@ class Coupler {
   InterfaceLoads fluid_loads(Stage stage);
   // Loads, then the order `control` of `stage`, to the structure; its InterfaceState answer.
   InterfaceState structure_stage(InterfaceLoads loads, Envelope& control, Stage stage);
-  // Implicit coupling: the correctors of step_ until the interface residual is below the
-  // case's tolerance (docs/protocol.md, "Implicit coupling"); returns the structure's last state
-  // at t + dt. `c` is the step's StepControl, `predicted` the structure's predicted state
-  // (t^n + dt/2).
-  InterfaceState iterate_corrector(Envelope& c, const InterfaceState& predicted, double t,
-                                   double dt);
+  // Implicit coupling: the iterations (CORRECT orders) of step_ until the interface residual
+  // is below the case's tolerance (docs/protocol.md, "Implicit coupling"); returns the
+  // structure's last state at t + dt. `c` is the step's StepControl, `predicted` the
+  // structure's predicted state (t^n + dt/2).
+  InterfaceState iterate_step(Envelope& c, const InterfaceState& predicted, double t, double dt);
   // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
   void restore(double& t, double& next_write);
   void restore_accelerator();
@@ -133,7 +132,7 @@ class Coupler {
   long long iterations_total_ = 0;
   int iterations_max_ = 0;
   long long unconverged_steps_ = 0;     // committed by on_non_convergence: ACCEPT
-  long long accelerator_restarts_ = 0;  // after a stall (iterate_corrector)
+  long long accelerator_restarts_ = 0;  // after a stall (iterate_step)
 };
 
 }  // namespace ffsi::coupling

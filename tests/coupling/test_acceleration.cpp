@@ -467,9 +467,9 @@ TEST(CouplingAcceleration, StallIsACycleThatDoesNotHalveTheBestEarlierResidual) 
   using ffsi::coupling::iterations_stalled;
   const std::vector<double> cycle = {0.5, 0.05, 0.03, 0.04, 0.03, 0.04};  // best 0.05 -> 0.03
   EXPECT_TRUE(iterations_stalled(cycle));
-  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.02, 0.04, 0.03, 0.04}));  // 0.02 halved 0.05
+  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.02, 0.04, 0.03, 0.04}));   // 0.02 halved 0.05
   EXPECT_FALSE(iterations_stalled({0.5, 0.25, 0.12, 0.06, 0.03, 0.015}));  // converging
-  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.03, 0.04, 0.03}));        // too early
+  EXPECT_FALSE(iterations_stalled({0.5, 0.05, 0.03, 0.04, 0.03}));         // too early
   std::vector<double> seven = cycle;
   seven.push_back(0.03);
   EXPECT_FALSE(iterations_stalled(seven));  // between checks

@@ -1,6 +1,7 @@
 // `ffsi check` output: the case as the solvers will see it, in the same text format (so it can
 // be pasted back), with defaults marked and units from the schema.
 #include <google/protobuf/text_format.h>
+
 #include <sstream>
 
 #include "ffsi/case/case_loader.hpp"

@@ -242,10 +242,9 @@ Command Participant::next() {
   const bool maybe_again = implicit_ && stage_ == CORRECT;
   bool fluid = cfg_.role == FLUID;
   auto read_state = [&](InterfaceState& into, Stage at, const char* what) {
-    Envelope s = maybe_again
-                     ? receive_expected(Envelope::kInterfaceState, step, COMMIT,
-                                        Envelope::kInterfaceState, CORRECT)
-                     : receive_expected(Envelope::kInterfaceState, step, at);
+    Envelope s = maybe_again ? receive_expected(Envelope::kInterfaceState, step, COMMIT,
+                                                Envelope::kInterfaceState, CORRECT)
+                             : receive_expected(Envelope::kInterfaceState, step, at);
     if (auto bad = check_state(s.interface_state(), count_, cfg_.dimension))
       refuse(std::string("fluid: invalid ") + what + ": " + *bad);
     into = s.interface_state();
