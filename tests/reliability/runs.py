@@ -42,6 +42,20 @@ def run(build, out, *extra, timeout=300):
         return rc, f.read()
 
 
+def uninterrupted_and_killed(build, ref, cut, after_step=20):
+    """The uninterrupted run in `ref`, then the same run in `cut` with the fluid SIGKILLed after
+    the checkpoint of a step >= after_step. Returns (what went wrong or None, the killed run's
+    launcher exit status, the time of the kill or None)."""
+    rc, text = run(build, ref)
+    if rc != 0:
+        return "uninterrupted run failed (%d):\n%s" % (rc, text[-2000:]), None, None
+    p = start(build, cut)
+    if not wait_for_checkpoint(p, cut, after_step):
+        return "no checkpoint of step >= %d before the run ended" % after_step, None, None
+    t_kill = kill(p, "fluid")
+    return None, p.wait(timeout=60), t_kill
+
+
 def children(pid):
     """The launcher's children by executable name (they run in their own process groups)."""
     kids = {}

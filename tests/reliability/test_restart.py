@@ -35,16 +35,10 @@ def main():
     shutil.rmtree(out, ignore_errors=True)
     os.makedirs(out)
     ref, cut = os.path.join(out, "uninterrupted"), os.path.join(out, "killed")
-    rc, text = runs.run(build, ref)
-    if rc != 0:
-        print("uninterrupted run failed (%d):\n%s" % (rc, text[-2000:]))
+    failed, rc, t_kill = runs.uninterrupted_and_killed(build, ref, cut)
+    if failed:
+        print(failed)
         return 1
-    p = runs.start(build, cut)
-    if not runs.wait_for_checkpoint(p, cut, 20):
-        print("no checkpoint of step >= 20 before the run ended")
-        return 1
-    t_kill = runs.kill(p, "fluid")
-    rc = p.wait(timeout=60)
     step = runs.manifest(cut)["step"]
     print("killed the fluid after the checkpoint of step %d; launcher exit %d" % (step, rc))
     if t_kill is None or rc == 0:

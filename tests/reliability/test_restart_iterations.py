@@ -45,16 +45,10 @@ def main():
                     "reuse_steps: 4 relaxation: 0.3 }")
     ref, cut = os.path.join(out, "uninterrupted"), os.path.join(out, "run")
     runs.CASE = BASE
-    rc, text = runs.run(build, ref)
-    if rc != 0:
-        print("uninterrupted run failed (%d):\n%s" % (rc, text[-2000:]))
+    failed, _, _ = runs.uninterrupted_and_killed(build, ref, cut)
+    if failed:
+        print(failed)
         return 1
-    p = runs.start(build, cut)
-    if not runs.wait_for_checkpoint(p, cut, 20):
-        print("no checkpoint of step >= 20 before the run ended")
-        return 1
-    runs.kill(p, "fluid")
-    p.wait(timeout=60)
     step = runs.manifest(cut)["step"]
     print("killed the fluid after the checkpoint of step %d" % step)
     ok = True
