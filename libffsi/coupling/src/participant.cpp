@@ -241,18 +241,16 @@ Command Participant::next() {
                                                       : COMMIT;
   const bool maybe_again = implicit_ && stage_ == CORRECT;
   bool fluid = cfg_.role == FLUID;
-  auto read_state = [&](InterfaceState& into, Stage at, const char* what) {
+  if (fluid && stage != PREDICT) {
+    // After a CORRECT of an implicit run: the COMMIT's state or, stamped CORRECT, the next
+    // iteration's trial end-of-step state (protocol.md).
     Envelope s = maybe_again ? receive_expected(Envelope::kInterfaceState, step, COMMIT,
                                                 Envelope::kInterfaceState, CORRECT)
-                             : receive_expected(Envelope::kInterfaceState, step, at);
+                             : receive_expected(Envelope::kInterfaceState, step, stage);
     if (auto bad = check_state(s.interface_state(), count_, cfg_.dimension))
-      refuse(std::string("fluid: invalid ") + what + ": " + *bad);
-    into = s.interface_state();
-    return s.stage();
-  };
-  if (fluid && stage != PREDICT) {
-    // Implicit CORRECT: the state is the trial end-of-step state (protocol.md).
-    stage = read_state(state_, stage, "interface state");
+      refuse("fluid: invalid interface state: " + *bad);
+    state_ = s.interface_state();
+    stage = s.stage();
   }
   if (!fluid && stage != COMMIT) {
     Envelope l = receive_expected(Envelope::kInterfaceLoads, step, stage);
