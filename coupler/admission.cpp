@@ -170,6 +170,8 @@ void Coupler::handshake(const std::string& identity, const Envelope& e, const st
   p.program = h.program();
   p.checkpoints = std::find(h.capabilities().begin(), h.capabilities().end(),
                             std::string(kCheckpointCapability)) != h.capabilities().end();
+  p.abandons = std::find(h.capabilities().begin(), h.capabilities().end(),
+                         std::string(kAbandonStepCapability)) != h.capabilities().end();
   dimension_ = h.dimension();
   std::fprintf(stderr, "coupler: %s joined (%s, N=%llu, %uD)\n", role_name(h.role()),
                h.program().c_str(), (unsigned long long)h.interface_count(), h.dimension());

@@ -281,14 +281,15 @@ InterfaceState Coupler::structure_stage(InterfaceLoads loads, Envelope& control,
   return std::move(*x.got.mutable_interface_state());
 }
 
-InterfaceState Coupler::iterate_step(Envelope& c, const InterfaceState& predicted, double t,
-                                     double dt) {
+Coupler::StepOutcome Coupler::iterate_step(Envelope& c, const InterfaceState& predicted, double t,
+                                           double dt) {
   const auto& it = o_.section.iterations();
   const int dim = int(dimension_);
   const std::vector<double> z_committed = interface_vector(committed_, dt);
   InterfaceState trial = extrapolated_end(committed_, predicted, t + dt, dim);
   std::vector<double> history;
   accelerator_->begin_step();
+  step_start_accelerator_.reset();
   for (int k = 0;; ++k) {
     // The fluid repeats its step with the wall moving from the committed to the trial end
     // state; the structure repeats its step from t^n under the loads the fluid answers.
@@ -313,7 +314,7 @@ InterfaceState Coupler::iterate_step(Envelope& c, const InterfaceState& predicte
         (void)accelerator_->next(z_in, z_out);
         accelerator_->end_step();
         last_loads_ = std::move(loads);
-        return out;
+        return {std::move(out), {}};
       }
       std::ostringstream h;  // 6 significant digits: a tolerance of 1e-12 stays readable
       h << "step " << step_ << " (t = " << t << "): the coupling iterations did not converge in "
@@ -321,27 +322,21 @@ InterfaceState Coupler::iterate_step(Envelope& c, const InterfaceState& predicte
         << " > coupling.iterations.tolerance " << it.tolerance() << "; history ";
       for (std::size_t i = 0; i < history.size(); ++i) h << (i ? ", " : "") << history[i];
       h << ")";
-      const std::string what = h.str();
       if (it.on_non_convergence() == casefile::CouplingSection::Iterations::ACCEPT) {
         // The step's columns describe a map the accelerator failed on: not kept for reuse.
-        std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n", what.c_str());
+        std::fprintf(stderr, "coupler: warning: %s; the last iterate is committed\n",
+                     h.str().c_str());
         ++unconverged_steps_;
         last_loads_ = std::move(loads);
-        return out;
+        return {std::move(out), {}};
       }
-      // Where to resume with other settings (restart_identity: these may change on restart).
-      abort(what + (checkpoint_step_ >= 0
-                        ? "; the last checkpoint is step " + std::to_string(checkpoint_step_) +
-                              ": `ffsi run CASE --restart RUN_DIR` resumes from it, with "
-                              "coupling.iterations tolerance, max_iterations or "
-                              "on_non_convergence changed if wanted"
-                        : "; no checkpoint was written (coupling.checkpoint_every_steps or "
-                          "_seconds)"),
-            COUPLER);
+      return {{}, h.str()};
     }
     // A stall (iterations_stalled): the accelerator starts again from a relaxed step.
     if (iterations_stalled(history)) {
-      accelerator_ = std::make_unique<Accelerator>(accelerator_->settings(), z_in.size());
+      auto fresh = std::make_unique<Accelerator>(accelerator_->settings(), z_in.size());
+      if (!step_start_accelerator_) step_start_accelerator_ = std::move(accelerator_);
+      accelerator_ = std::move(fresh);
       accelerator_->begin_step();
       ++accelerator_restarts_;
       std::fprintf(stderr,
@@ -351,6 +346,58 @@ InterfaceState Coupler::iterate_step(Envelope& c, const InterfaceState& predicte
     }
     trial = state_of(accelerator_->next(z_in, z_out), dt, out, t + dt, dim);
   }
+}
+
+void Coupler::abandon_step(Envelope& c, const std::string& failure, double t, double next_write,
+                           double dt_f, double dt_s) {
+  const bool can_write = !o_.checkpoint_dir.empty() && fluid_.checkpoints &&
+                         structure_.checkpoints && fluid_.abandons && structure_.abandons;
+  if (!can_write)
+    // Where to resume with other settings (restart_identity: these may change on restart).
+    abort(failure + (checkpoint_step_ >= 0
+                         ? "; the last checkpoint is step " + std::to_string(checkpoint_step_) +
+                               ": `ffsi run CASE --restart RUN_DIR` resumes from it, with "
+                               "coupling.iterations tolerance, max_iterations or "
+                               "on_non_convergence changed if wanted"
+                         : "; no checkpoint was written (a participant cannot write the state "
+                           "of the last committed step, and coupling.checkpoint_every_steps "
+                           "and _seconds wrote none)"),
+          COUPLER);
+  // The step is given up: both go back to t^n and write the checkpoint of step_ - 1 there,
+  // before they answer (docs/protocol.md, "Implicit coupling").
+  stage_ = COMMIT;
+  auto* sc = c.mutable_step_control();
+  sc->set_iteration(0);
+  sc->set_abandon_step(true);
+  sc->set_write_output(false);
+  sc->set_write_checkpoint(true);
+  sc->set_stop(true);
+  sc->set_stop_reason(failure);
+  Envelope at_start;
+  *at_start.mutable_interface_state() = committed_;
+  send_to(fluid_, at_start, step_, COMMIT);
+  send_to(fluid_, c, step_, COMMIT);
+  send_to(structure_, c, step_, COMMIT);
+  std::fprintf(stderr, "coupler: step %lld abandoned; waiting for the state of step %lld\n",
+               (long long)step_, (long long)step_ - 1);
+  Expect af{FLUID, Envelope::kDtProposal, step_, COMMIT};
+  Expect as{STRUCTURE, Envelope::kDtProposal, step_, COMMIT};
+  wait({&af, &as}, false);
+  if (af.got.dt_proposal().dt() != dt_f)
+    std::fprintf(stderr,
+                 "coupler: warning: back at t=%.17g the fluid proposes dt=%.17g, at the commit "
+                 "of step %lld it proposed %.17g: its state was not restored exactly\n",
+                 t, af.got.dt_proposal().dt(), (long long)step_ - 1, dt_f);
+  if (step_start_accelerator_) accelerator_ = std::move(step_start_accelerator_);
+  accelerator_->abandon_step();
+  --step_;
+  write_checkpoint(t, next_write, dt_f, dt_s);
+  // The participants were told by the order's stop_reason and have ended: no fatal Error.
+  throw CouplingError("coupler: " + failure + "; the state of the last committed step " +
+                      std::to_string(step_) +
+                      " is written: `ffsi run CASE --restart RUN_DIR` resumes from it, with "
+                      "coupling.iterations tolerance, max_iterations or on_non_convergence "
+                      "changed if wanted");
 }
 
 void Coupler::restore_accelerator() {
@@ -516,7 +563,9 @@ void Coupler::run(const std::atomic<bool>& stop_requested) {
     Envelope fs;
     InterfaceState end_state;
     if (accelerator_) {
-      end_state = iterate_step(c, predicted, t, dt);
+      StepOutcome outcome = iterate_step(c, predicted, t, dt);
+      if (!outcome.failure.empty()) abandon_step(c, outcome.failure, t, next_write, dt_f, dt_s);
+      end_state = std::move(outcome.end);
       sc->set_iteration(0);  // the COMMIT's order is not an iteration
     } else {
       *fs.mutable_interface_state() = std::move(predicted);

@@ -57,6 +57,7 @@ class Coupler {
     uint64_t count = 0;
     std::string program;
     bool checkpoints = false;  // announced the "checkpoint" capability (writes its own)
+    bool abandons = false;     // announced "coupling.abandon_step" (kAbandonStepCapability)
     bool told = false;         // has been told that the run was aborted
     // Why the last handshake naming this role but not this run's participant was refused.
     std::string refused_handshake;
@@ -93,10 +94,19 @@ class Coupler {
   // Loads, then the order `control` of `stage`, to the structure; its InterfaceState answer.
   InterfaceState structure_stage(InterfaceLoads loads, Envelope& control, Stage stage);
   // Implicit coupling: the iterations (CORRECT orders) of step_ until the interface residual
-  // is below the case's tolerance (docs/protocol.md, "Implicit coupling"); returns the
-  // structure's last state at t + dt. `c` is the step's StepControl, `predicted` the
-  // structure's predicted state (t^n + dt/2).
-  InterfaceState iterate_step(Envelope& c, const InterfaceState& predicted, double t, double dt);
+  // is below the case's tolerance (docs/protocol.md, "Implicit coupling"). `c` is the step's
+  // StepControl, `predicted` the structure's predicted state (t^n + dt/2). The outcome is the
+  // structure's last state at t + dt, or (on_non_convergence: STOP) why the step failed.
+  struct StepOutcome {
+    InterfaceState end;
+    std::string failure;  // empty: commit `end`
+  };
+  StepOutcome iterate_step(Envelope& c, const InterfaceState& predicted, double t, double dt);
+  // A step that did not converge: both participants go back to t^n and, where both can
+  // (kAbandonStepCapability and checkpoints), write the checkpoint of step_ - 1 with the
+  // coupler's; then the run ends naming `failure` and the state to resume from.
+  [[noreturn]] void abandon_step(Envelope& c, const std::string& failure, double t,
+                                 double next_write, double dt_f, double dt_s);
   // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
   void restore(double& t, double& next_write);
   void restore_accelerator();
@@ -127,6 +137,9 @@ class Coupler {
   // (the fluid skips its own predictor then; in the checkpoint for a bit-identical restart).
   InterfaceLoads last_loads_;
   std::unique_ptr<Accelerator> accelerator_;
+  // The step's accelerator when a stall restarted it mid-step (iterate_step): what a step given
+  // up returns to.
+  std::unique_ptr<Accelerator> step_start_accelerator_;
   int iterations_ = 1;
   double residual_ = 0;
   long long iterations_total_ = 0;

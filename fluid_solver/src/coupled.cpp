@@ -192,6 +192,7 @@ ParticipantConfig fluid_participant_config(const casefile::LoadedCase& lc,
   ParticipantConfig cfg = participant_config(lc.get(), FLUID, "ffsi-fluid");
   cfg.capabilities.push_back(kCheckpointCapability);
   cfg.capabilities.push_back(kImplicitCapability);
+  cfg.capabilities.push_back(kAbandonStepCapability);
   if (restart.restarting()) {
     cfg.capabilities.push_back(restart_capability(restart.step));
     cfg.resume_step = restart.step;
@@ -469,13 +470,14 @@ class CoupledOutput {
 
 // Writes the fluid's part of a coordinated checkpoint before the COMMIT is acknowledged, so the
 // coupler's manifest may then name it.
-void write_fluid_checkpoint(const FluidStepper<D>& s, const Command& cmd, const CoupledFluid& c,
+// `step` is the committed step: the COMMIT's, or the one before an abandoned step's.
+void write_fluid_checkpoint(const FluidStepper<D>& s, long long step, const CoupledFluid& c,
                             const RestartSettings& restart, const std::string& run) {
-  if (s.step() != cmd.step)
+  if (s.step() != step)
     throw std::runtime_error("checkpoint: fluid step " + std::to_string(s.step()) +
-                             " differs from the coupled step " + std::to_string(cmd.step));
-  write_checkpoint(io::checkpoint_path(restart.dir, "fluid", cmd.step),
-                   {"fluid", run, cmd.step, s.time()}, s.state(), c.wall_x0, c.wall_n0);
+                             " differs from the coupled step " + std::to_string(step));
+  write_checkpoint(io::checkpoint_path(restart.dir, "fluid", step), {"fluid", run, step, s.time()},
+                   s.state(), c.wall_x0, c.wall_n0);
   io::prune_checkpoints(restart.dir, "fluid", 2);
 }
 
@@ -526,10 +528,18 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
       } else if (cmd.stage == CORRECT) {
         s.correct(Real(cmd.dt));
         loads.send(p, s);
+      } else if (cmd.stage == COMMIT && cmd.abandon_step) {
+        // The step did not converge: back to t^n, whose state is the one to resume from.
+        s.abandon_step();
+        std::fprintf(stderr, "ffsi-fluid: step %lld abandoned (%s); writing step %lld\n",
+                     (long long)cmd.step, cmd.stop_reason.c_str(), (long long)cmd.step - 1);
+        if (cmd.write_checkpoint) write_fluid_checkpoint(s, cmd.step - 1, c, restart, cfg.run_id);
+        p.committed(s.estimate_dt());
+        break;
       } else if (cmd.stage == COMMIT) {
         s.commit();
         output.committed_step(s, cmd, c, wall, loads, clock);
-        if (cmd.write_checkpoint) write_fluid_checkpoint(s, cmd, c, restart, cfg.run_id);
+        if (cmd.write_checkpoint) write_fluid_checkpoint(s, cmd.step, c, restart, cfg.run_id);
         output.every_50_steps(s);
         p.committed(s.estimate_dt());
         if (cmd.stop) break;

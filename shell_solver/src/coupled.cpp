@@ -138,6 +138,8 @@ ParticipantConfig shell_participant_config(const casefile::LoadedCase& lc,
   cfg.capabilities.push_back(kCheckpointCapability);
   // Every stage restarts from the committed state, so a repeated corrector needs nothing more.
   cfg.capabilities.push_back(kImplicitCapability);
+  // The committed state is kept beside the working one: a step given up writes it.
+  cfg.capabilities.push_back(kAbandonStepCapability);
   if (restart.restarting()) {
     cfg.capabilities.push_back(restart_capability(restart.step));
     cfg.resume_step = restart.step;
@@ -227,6 +229,20 @@ int run_coupled_shell(const casefile::LoadedCase& lc, const std::string& out) {
     // on the coupler's schedule and acknowledges.
     for (;;) {
       const Command cmd = p.next();
+      if (cmd.stage == COMMIT && cmd.abandon_step) {
+        // The step did not converge: the committed state of step - 1 is the one to resume from.
+        model.discard();
+        std::fprintf(stderr, "ffsi-shell: step %lld abandoned (%s); writing step %lld\n",
+                     (long long)cmd.step, cmd.stop_reason.c_str(), (long long)cmd.step - 1);
+        if (cmd.write_checkpoint) {
+          write_checkpoint(io::checkpoint_path(restart.dir, "shell", cmd.step - 1),
+                           {"shell", cfg.run_id, cmd.step - 1, model.committed_time()},
+                           model.state());
+          io::prune_checkpoints(restart.dir, "shell", 2);
+        }
+        p.committed(no_limit);
+        break;
+      }
       if (cmd.stage == COMMIT) {
         model.commit();
         const VecD<D> end = free_end(model, b);

@@ -371,6 +371,45 @@ TEST(CouplingAcceleration, RestoredStateGivesBitIdenticalResults) {
   }
 }
 
+// A window given up (abandon_step: not converged, not committed) leaves the accelerator as it
+// was after the last converged window: its state() is bit-identical to the one saved then, and
+// the next windows give bit-identical results to an accelerator that never saw it (the state
+// the coupler writes when a step does not converge is then that of the last committed step).
+TEST(CouplingAcceleration, AbandonedWindowLeavesTheStateOfTheLastConvergedOne) {
+  for (AccelerationKind kind :
+       {AccelerationKind::kConstant, AccelerationKind::kAitken, AccelerationKind::kIqnIls}) {
+    SCOPED_TRACE(static_cast<int>(kind));
+    AccelerationSettings s = settings_of(kind, 0.3, 3);
+    LinearMap map(kN, -4.0, 0.5, 1);
+    Accelerator tried(s, kN), twin(s, kN);
+    Vector z(kN, 0.0);
+    for (int window = 0; window < 3; ++window) {
+      Window w = run_window(tried, map, z, 1000);
+      ASSERT_TRUE(w.converged);
+      z = w.z;
+    }
+    twin.restore(tried.state());
+    const Vector saved = tried.state();
+    // Four iterations of a window on another map, then given up.
+    LinearMap other(kN, -4.0, 0.5, 7);
+    tried.begin_step();
+    Vector y = z;
+    for (int k = 0; k < 4; ++k) y = tried.next(y, other(y));
+    if (kind != AccelerationKind::kConstant)  // (constant relaxation keeps no history)
+      ASSERT_FALSE(bit_identical(tried.state(), saved));
+    tried.abandon_step();
+    EXPECT_TRUE(bit_identical(tried.state(), saved));
+    EXPECT_EQ(tried.columns(), twin.columns());
+    for (Accelerator* a : {&tried, &twin}) a->begin_step();
+    for (int k = 0; k < 50; ++k) {
+      const Vector h = map(z);
+      const Vector a = tried.next(z, h), b = twin.next(z, h);
+      ASSERT_TRUE(bit_identical(a, b)) << "iteration " << k;
+      z = a;
+    }
+  }
+}
+
 TEST(CouplingAcceleration, RestoreRefusesAStateOfAnotherLayoutKindOrSize) {
   LinearMap map(kN, -4.0, 0.5, 1);
   Accelerator iqn(settings_of(AccelerationKind::kIqnIls, 0.3, 2), kN);

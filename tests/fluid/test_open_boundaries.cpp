@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include "ffsi/fluid/scene.hpp"
 
@@ -188,4 +189,63 @@ TEST(OpenBoundaries, ParabolicInflowGivesPoiseuille) {
   EXPECT_GT(probed, 100);
   EXPECT_LE(l2, 0.03);
   count.check();
+}
+
+// Implicit coupling gives up a step that does not converge (FluidSolver::abandon_step) and
+// writes state() as the last committed one: taken at the step's start, after the step's
+// emission and sort. A solver resumed from it (set_state, as from a checkpoint) must then run
+// bit-identically to the uninterrupted one, through the very step whose start emitted: emission
+// and sort, done again on that state, change nothing.
+TEST(OpenBoundaries, StateOfAnAbandonedStepResumesBitIdentically) {
+  const Real U = 1, L = 1, H = Real(0.6), dx = Real(0.05);
+  const auto c = make_channel(L, H, dx, U, false);
+  auto solver = [&] {
+    auto s = std::make_unique<FluidSolver<Cpu, 2>>(c.P);
+    s->set_fluid(c.f);
+    s->set_open_boundaries(c.ob);
+    s->set_step_repeats(true);
+    return s;
+  };
+  auto ref = solver(), tried = solver();
+  const Real dt = ref->estimate_dt();  // one dt for both: the steps' own choice is not tested
+  auto full_step = [dt](FluidSolver<Cpu, 2>& s) {
+    s.predict(dt);
+    s.correct(dt);
+    s.commit();
+  };
+  // Up to a step whose start emits; `tried` tries it twice, then gives it up.
+  int steps = 0;
+  for (;; ++steps) {
+    ASSERT_LT(steps, 200) << "no emission in 200 steps";
+    const long before = tried->emitted();
+    tried->predict(dt);
+    if (tried->emitted() > before) break;
+    tried->correct(dt);
+    tried->commit();
+    full_step(*ref);
+  }
+  tried->correct(dt);
+  tried->repredict(dt);
+  tried->correct(dt);
+  tried->abandon_step();
+  EXPECT_EQ(tried->step(), steps);
+  EXPECT_EQ(tried->time(), ref->time());
+  FluidSolver<Cpu, 2> resumed(c.P);
+  resumed.set_state(tried->state());
+  resumed.set_open_boundaries(c.ob);
+  resumed.set_step_repeats(true);
+  EXPECT_EQ(resumed.estimate_dt(), ref->estimate_dt());
+  for (int k = 0; k < 60; ++k) {
+    full_step(*ref);
+    full_step(resumed);
+    const auto a = ref->fluid_host(), b = resumed.fluid_host();
+    ASSERT_EQ(a.x.size(), b.x.size()) << "step " << steps + k + 1;
+    for (std::size_t i = 0; i < a.x.size(); ++i) {
+      ASSERT_EQ(a.id[i], b.id[i]) << "step " << steps + k + 1 << " slot " << i;
+      ASSERT_EQ(a.x[i][0], b.x[i][0]) << "step " << steps + k + 1 << " id " << a.id[i];
+      ASSERT_EQ(a.u[i][1], b.u[i][1]) << "step " << steps + k + 1 << " id " << a.id[i];
+      ASSERT_EQ(a.rho[i], b.rho[i]) << "step " << steps + k + 1 << " id " << a.id[i];
+    }
+  }
+  std::printf("abandoned step %d (it emitted); resumed bit-identically for 60 steps\n", steps + 1);
 }

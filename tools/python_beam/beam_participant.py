@@ -378,6 +378,10 @@ class Participant:
                 " of an explicitly coupled run")
             self.reject(why)
             raise CouplingError("structure: " + why)
+        if sc.abandon_step:  # sent only to participants announcing coupling.abandon_step
+            why = "step_control.abandon_step without the coupling.abandon_step capability"
+            self.reject(why)
+            raise CouplingError("structure: " + why)
         self.step, self.stage = step, stage
         return stage, step, sc, loads
 

@@ -163,6 +163,10 @@ def main():
                       [("step_control", pb.COMMIT)] + [("interface_loads", pb.CORRECT)] * implicit)
             e = link.expect(step, *wanted)
             if e.HasField("step_control"):  # COMMIT
+                if e.step_control.abandon_step:  # only for coupling.abandon_step, not announced
+                    why = "step_control.abandon_step without the coupling.abandon_step capability"
+                    link.refuse(step, pb.COMMIT, why)
+                    raise CouplingError(why)
                 order, y, v = e.step_control, y1, v1
                 if not (math.isfinite(y) and math.isfinite(v)):
                     raise RuntimeError("the plate's motion is not finite at step %d" % step)

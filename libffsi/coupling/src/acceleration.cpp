@@ -192,6 +192,12 @@ void Accelerator::clear_step_history() {
 
 void Accelerator::begin_step() {
   clear_step_history();
+  columns_at_begin_ = columns_in_use_;
+}
+
+void Accelerator::abandon_step() {
+  clear_step_history();
+  columns_in_use_ = columns_at_begin_;
 }
 
 void Accelerator::end_step() {
@@ -397,7 +403,7 @@ void Accelerator::restore(const std::vector<double>& s) {
   has_previous_ = has_previous;
   omega_ = omega;
   omega_of_last_window_ = omega_of_last_window;
-  columns_in_use_ = columns_in_use;
+  columns_in_use_ = columns_at_begin_ = columns_in_use;
   previous_residual_ = std::move(previous_residual);
   previous_output_ = std::move(previous_output);
   step_columns_ = std::move(step_columns);

@@ -1,9 +1,11 @@
 #include "ffsi/coupling/participant.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
+#include "ffsi/coupling/config.hpp"
 #include "ffsi/coupling/poll.hpp"
 #include "ffsi/coupling/security.hpp"
 
@@ -306,6 +308,19 @@ Command Participant::command_from(const Envelope& c, int64_t step, Stage stage) 
     refuse(std::string(role_name(cfg_.role)) +
            ": step_control.iteration = " + std::to_string(cmd.iteration) + " in a " +
            stage_name(stage) + (implicit_ ? " order" : " order of an explicitly coupled run"));
+  cmd.abandon_step = sc.abandon_step();
+  if (cmd.abandon_step) {
+    const auto& caps = cfg_.capabilities;
+    const char* why = stage != COMMIT ? "only a COMMIT can abandon the step"
+                      : !cmd.stop     ? "an abandoned step must stop the run"
+                      : !implicit_    ? "the run is coupled explicitly"
+                      : std::find(caps.begin(), caps.end(), kAbandonStepCapability) == caps.end()
+                          ? "this participant did not announce coupling.abandon_step"
+                          : nullptr;
+    if (why)
+      refuse(std::string(role_name(cfg_.role)) + ": step_control.abandon_step in a " +
+             stage_name(stage) + " order: " + why);
+  }
   return cmd;
 }
 

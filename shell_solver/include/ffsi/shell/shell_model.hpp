@@ -7,6 +7,7 @@
 //   set_external_load(f)    force per unit mid-surface area (3D) / per unit length (2D), N/m^2 |
 //   N/m advance(tau)            from the committed state, by tau, sub-cycled at the stable step
 //   commit()                the advanced state becomes the committed one
+//   discard()               the advanced state is dropped (a step given up)
 //   committed_time()
 #pragma once
 
@@ -113,6 +114,8 @@ class ShellModel {
   void set_pressure(double p) { pressure_ = p; }
   void advance(double tau);
   void commit() { committed_ = work_; }
+  // The advanced state is given up: the committed one is the working state again.
+  void discard() { work_ = committed_; }
   double committed_time() const { return committed_.time; }
 
   // Direct state access (initial conditions, prescribed rigid motions in tests).

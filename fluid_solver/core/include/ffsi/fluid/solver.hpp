@@ -140,6 +140,10 @@ class FluidSolver {
   // predict() without its predictor: the open boundaries' emission, the sort and, with repeats
   // on, the step's start kept. What an implicit step needs before its first repredict().
   void begin_step();
+  // A repeated step given up (it did not converge): back to t^n without stepping, so that
+  // state() is the last committed state again (the open boundaries' emission and the sort of
+  // the step stay: done again on the same state at the next predict(), they change nothing).
+  void abandon_step();
   // Throws std::runtime_error naming step, particle id and field if the state is bad; the
   // caller can still write last_good_host().
   void commit();
@@ -200,14 +204,15 @@ class FluidSolver {
     Arr<int> floored;
   };
   std::unique_ptr<KEpsArrays> ke_;
-  // Implicit coupling: the predicted state the correctors start from, and the counters as they
-  // were before the first corrector.
+  // Implicit coupling: the step's start t^n that every repetition starts from again.
   bool repeats_ = false;
   struct StepStart {  // t^n, beside x0_, u0_, rho0_ (repeats only)
     Arr<Vd> grad_rho;
     Arr<Real> k, eps;
     long guard_hits = 0, ke_floor_events = 0;
+    Real last_dt = 0;
   } start_;
+  void restore_step_start();
 };
 
 }  // namespace ffsi::fluid

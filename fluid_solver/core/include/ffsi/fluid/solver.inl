@@ -384,20 +384,31 @@ void FluidSolver<Exec, D>::begin_step() {
     auto& s = start_;
     s.grad_rho.copy_from(grad_rho_);
     if (ke_) s.k.copy_from(ke_->k), s.eps.copy_from(ke_->eps);
-    s.guard_hits = guard_hits_, s.ke_floor_events = ke_floor_events_;
+    s.guard_hits = guard_hits_, s.ke_floor_events = ke_floor_events_, s.last_dt = last_dt_;
   }
 }
 
 template <class Exec, int D>
 void FluidSolver<Exec, D>::repredict(Real dt) {
   if (!repeats_) throw std::logic_error("FluidSolver::repredict without set_step_repeats");
+  restore_step_start();
+  predictor(dt);
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::abandon_step() {
+  if (!repeats_) throw std::logic_error("FluidSolver::abandon_step without set_step_repeats");
+  restore_step_start();
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::restore_step_start() {
   // Back to t^n: the same particles in the same order (the open boundaries emitted and removed
   // at predict(), the cell sort stays valid), so no re-sort and no second emission.
   const auto& s = start_;
   x_.copy_from(x0_), u_.copy_from(u0_), rho_.copy_from(rho0_), grad_rho_.copy_from(s.grad_rho);
   if (ke_) ke_->k.copy_from(s.k), ke_->eps.copy_from(s.eps);
-  guard_hits_ = s.guard_hits, ke_floor_events_ = s.ke_floor_events;
-  predictor(dt);
+  guard_hits_ = s.guard_hits, ke_floor_events_ = s.ke_floor_events, last_dt_ = s.last_dt;
 }
 
 template <class Exec, int D>

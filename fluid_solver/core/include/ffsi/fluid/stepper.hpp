@@ -40,6 +40,7 @@ class FluidStepper {
   virtual void set_step_repeats(bool on) = 0;
   virtual void repredict(Real dt) = 0;
   virtual void begin_step() = 0;
+  virtual void abandon_step() = 0;
   virtual void commit() = 0;
   virtual double time() const = 0;
   virtual long step() const = 0;

@@ -38,6 +38,7 @@ class StepperImpl final : public FluidStepper<D> {
   void set_step_repeats(bool on) override { s_.set_step_repeats(on); }
   void repredict(Real dt) override { s_.repredict(dt); }
   void begin_step() override { s_.begin_step(); }
+  void abandon_step() override { s_.abandon_step(); }
   void commit() override { s_.commit(); }
   double time() const override { return s_.time(); }
   long step() const override { return s_.step(); }

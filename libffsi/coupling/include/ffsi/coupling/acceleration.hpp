@@ -33,6 +33,9 @@
 //   end_step()         the window converged: IQN-ILS files the window's columns for reuse (a
 //                      window without columns is not counted among reuse_steps), Aitken keeps
 //                      its last omega for the next window's first iteration.
+//   abandon_step()     the window is given up (it did not converge and is not committed): its
+//                      in-step history is dropped, and state() is again what it was at
+//                      begin_step(), the state after the last end_step().
 //   columns()          IQN-ILS: columns in the last next()'s least-squares problem, after the cap
 //                      and the filter (0 when that call relaxed instead, and for the others).
 //   state()/restore()  everything later results depend on (the in-step history included, so a
@@ -101,6 +104,7 @@ class Accelerator {
   // input = z_k (what was given to the solvers), output = H(z_k); returns z_{k+1}.
   std::vector<double> next(const std::vector<double>& input, const std::vector<double>& output);
   void end_step();
+  void abandon_step();
   int columns() const { return columns_in_use_; }
 
   std::vector<double> state() const;
@@ -139,6 +143,7 @@ class Accelerator {
   double omega_of_last_window_ = 0;  // Aitken: the last omega of the last converged window
   std::deque<Columns> reused_;       // IQN-ILS: newest window first, at most reuse_steps
   int columns_in_use_ = 0;
+  int columns_at_begin_ = 0;  // columns_in_use_ at begin_step(), for abandon_step()
 };
 
 // A stall: the residuals of this step's iterations (oldest first) have not halved the best one

@@ -48,5 +48,9 @@ constexpr const char* kCheckpointCapability = "checkpoint";
 // Announced by a participant that can repeat its corrector (implicit coupling,
 // docs/protocol.md): a case with a coupling.iterations block refuses participants without it.
 constexpr const char* kImplicitCapability = "coupling.implicit";
+// Announced by a participant that, told so by a COMMIT (StepControl.abandon_step), gives up the
+// step under way and writes the checkpoint of its committed state: a step that does not converge
+// then stops the run with the last committed state written (docs/protocol.md).
+constexpr const char* kAbandonStepCapability = "coupling.abandon_step";
 
 }  // namespace ffsi::coupling

@@ -61,6 +61,9 @@ struct Command {
   // CORRECT of an implicitly coupled run: 0 first, k > 0 = the k-th repetition of the corrector
   // from the same state (fluid: the predicted state; structure: the committed t^n).
   int iteration = 0;
+  // COMMIT only (with stop): the step did not converge; go back to t^n instead of committing,
+  // and write the checkpoint of step - 1 if write_checkpoint (kAbandonStepCapability).
+  bool abandon_step = false;
   // Where this stage ends: t^n + dt/2 (PREDICT) or t^n + dt (CORRECT, COMMIT).
   double target_time() const { return stage == PREDICT ? time + 0.5 * dt : time + dt; }
 };
