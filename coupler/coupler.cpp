@@ -359,9 +359,7 @@ void Coupler::abandon_step(Envelope& c, const std::string& failure, double t, do
                                ": `ffsi run CASE --restart RUN_DIR` resumes from it, with "
                                "coupling.iterations tolerance, max_iterations or "
                                "on_non_convergence changed if wanted"
-                         : "; no checkpoint was written (a participant cannot write the state "
-                           "of the last committed step, and coupling.checkpoint_every_steps "
-                           "and _seconds wrote none)"),
+                         : "; no checkpoint was written before this step to resume from"),
           COUPLER);
   // The step is given up: both go back to t^n and write the checkpoint of step_ - 1 there,
   // before they answer (docs/protocol.md, "Implicit coupling").

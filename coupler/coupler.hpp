@@ -45,7 +45,7 @@ class Coupler {
   explicit Coupler(CouplerOptions o);
   ~Coupler();
   // Runs to the end; returns normally on a clean stop, throws CouplingError on an abort (after
-  // sending a fatal Error to every surviving peer).
+  // sending a fatal Error to every surviving peer, or after a step given up: abandon_step).
   void run(const std::atomic<bool>& stop_requested);
 
  private:
