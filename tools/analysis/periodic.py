@@ -6,7 +6,10 @@ Conventions (stated once, used everywhere):
 - amplitude: peak-to-peak, mean over the complete cycles in the window (crest minus the
   following trough, averaged);
 - mean: average over an integer number of periods ending at the window's end (so a partial
-  cycle does not bias it).
+  cycle does not bias it);
+- amplitude_sem, period_sem: the standard error of those means over the window's cycles
+  (sample standard deviation / sqrt(count); 0 with one cycle): how well the window pins the
+  mean down when the cycles differ from one another (an irregular flapping).
 Crests and troughs are located by parabolic interpolation of the three samples around each
 discrete extremum, so coarse sampling does not clip them.
 """
@@ -85,7 +88,10 @@ def periodic_metrics(t, y, t_start, t_end=None):
         mean = float(np.trapz(y[mm], t[mm]) / (t[mm][-1] - t[mm][0]))
     else:
         mean = float(np.mean(y))
+    def sem(v):
+        return float(np.std(v, ddof=1) / np.sqrt(len(v))) if len(v) > 1 else 0.0
     return dict(frequency=1.0 / period, period=period, amplitude=float(np.mean(p2p)),
+                amplitude_sem=sem(p2p), period_sem=sem(periods), cycles=len(p2p),
                 mean=mean, crests=crests, troughs=troughs, window=(float(t[0]), float(t[-1])))
 
 

@@ -21,6 +21,23 @@ class Synthetic(unittest.TestCase):
         self.assertAlmostEqual(m["amplitude"], 1.0, delta=2e-3)
         self.assertAlmostEqual(m["mean"], 0.3, delta=5e-3)
 
+    def test_cycle_to_cycle_spread(self):
+        # Peak-to-peak alternating 0.8, 1.2 (a crest every period, the trough scaled with it):
+        # mean 1.0; the standard error is std(ddof=1) / sqrt(n) of those values. A pure sine
+        # has none.
+        t = np.linspace(0, 32, 3201)
+        env = np.where(np.floor(t / 4.0) % 2 == 0, 0.4, 0.6)
+        m = periodic_metrics(t, env * np.sin(2 * np.pi * t / 4.0), 0.0)
+        p2p = np.array([c[1] - tr[1] for c, tr in zip(m["crests"], m["troughs"])])
+        self.assertEqual(m["cycles"], 8)
+        self.assertAlmostEqual(m["amplitude"], 1.0, delta=1e-3)
+        expect = np.std(p2p, ddof=1) / np.sqrt(len(p2p))
+        self.assertAlmostEqual(m["amplitude_sem"], expect, delta=1e-12)
+        self.assertAlmostEqual(m["amplitude_sem"], 0.2 * np.sqrt(8.0 / 7.0) / np.sqrt(8.0),
+                               delta=2e-3)
+        y = np.sin(2 * np.pi * t / 4.0)
+        self.assertLess(periodic_metrics(t, y, 0.0)["amplitude_sem"], 1e-4)
+
     def test_no_periodic_state_is_an_error(self):
         t = np.linspace(0, 10, 200)
         with self.assertRaises(ValueError):

@@ -6,7 +6,8 @@ Reads, from a run directory:
   fluid.xdmf + fields/fluid_*.h5   fluid snapshots (position, velocity)
   shell.xdmf + fields/shell_*.h5   filament snapshots (position)
 and writes PNGs next to them plus filament_metrics.json:
-  frequency (f L/U0), amplitude (free-end peak-to-peak / L), cd_mean, with the window used,
+  frequency (f L/U0), amplitude (free-end peak-to-peak / L), cd_mean, with the window used
+  (and the window's cycles with the standard errors of amplitude and frequency over them),
   and the errors against Huang et al. (2007) and de Tullio & Pascazio (2016) computed with the
   same analysis applied to their digitized curves (cases/reference_data), so both sides use
   one convention.
@@ -125,6 +126,8 @@ def main():
         w = t >= window
         cd_mean, cd_window = mean_over_periods(t[w], s["cd"][w], m["period"])
         result.update(frequency=m["frequency"], amplitude=m["amplitude"], cd_mean=cd_mean,
+                      cycles=m["cycles"], amplitude_sem=m["amplitude_sem"],
+                      frequency_sem=m["period_sem"] * m["frequency"] ** 2,
                       frequency_error=abs(m["frequency"] / ref["frequency"] - 1),
                       amplitude_error=abs(m["amplitude"] / ref["amplitude"] - 1),
                       cd_mean_error=abs(cd_mean / ref["cd_mean"] - 1), cd_window=list(cd_window))
