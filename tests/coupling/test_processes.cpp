@@ -112,6 +112,28 @@ TEST(CoupledRun, ImplicitStandinsIterateAndBalanceMomentum) {
       rows, double(total) / rows, I[0], I[1], gap[0]);
 }
 
+// A step that does not converge, with participants that cannot give it up (no
+// coupling.abandon_step, no checkpoints): the run ends at once with the coupler's named error
+// (step, correctors, residual history, no checkpoint to resume from), and both participants are
+// told (a fatal Error: they exit nonzero) instead of being left to the heartbeat limit.
+TEST(CoupledRun, NonConvergingStepWithoutGiveUpEndsTheRunNamingIt) {
+  std::string a = fresh_dir("two-correctors");
+  auto t0 = Clock::now();
+  EXPECT_EQ(run_launcher(a, "", "standin_implicit_two_correctors.case"), 3) << slurp(a + ".log");
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - t0).count(), 5.0);
+  const std::string log = slurp(a + ".log");
+  const auto at = log.rfind("run aborted: ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const std::string why = log.substr(at);
+  for (const char* words :
+       {"step 1 (t = 0): the coupling iterations did not converge in 2 correctors (residual ",
+        "> coupling.iterations.tolerance 1e-12; history ",
+        "; no checkpoint was written before this step to resume from"})
+    EXPECT_NE(why.find(words), std::string::npos) << words << "\n" << log;
+  EXPECT_EQ(log.find("fluid 0"), std::string::npos) << log;
+  EXPECT_EQ(log.find("shell 0"), std::string::npos) << log;
+}
+
 // A case that couples implicitly refuses a participant that does not announce
 // coupling.implicit at its handshake, naming the capability, and the run ends at once.
 TEST(CoupledRun, ParticipantWithoutImplicitCapabilityIsRefused) {
