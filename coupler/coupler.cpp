@@ -281,6 +281,12 @@ InterfaceState Coupler::structure_stage(InterfaceLoads loads, Envelope& control,
   return std::move(*x.got.mutable_interface_state());
 }
 
+// How a run stopped by a step that did not converge goes on (restart_identity: these settings
+// may change on restart).
+constexpr const char* kResumeHint =
+    "`ffsi run CASE --restart RUN_DIR` resumes from it, with coupling.iterations tolerance, "
+    "max_iterations or on_non_convergence changed if wanted";
+
 Coupler::StepOutcome Coupler::iterate_step(Envelope& c, const InterfaceState& predicted, double t,
                                            double dt) {
   const auto& it = o_.section.iterations();
@@ -356,9 +362,7 @@ void Coupler::abandon_step(Envelope& c, const std::string& failure, double t, do
     // Where to resume with other settings (restart_identity: these may change on restart).
     abort(failure + (checkpoint_step_ >= 0
                          ? "; the last checkpoint is step " + std::to_string(checkpoint_step_) +
-                               ": `ffsi run CASE --restart RUN_DIR` resumes from it, with "
-                               "coupling.iterations tolerance, max_iterations or "
-                               "on_non_convergence changed if wanted"
+                               ": " + kResumeHint
                          : "; no checkpoint was written before this step to resume from"),
           COUPLER);
   // The step is given up: both go back to t^n and write the checkpoint of step_ - 1 there,
@@ -392,10 +396,7 @@ void Coupler::abandon_step(Envelope& c, const std::string& failure, double t, do
   write_checkpoint(t, next_write, dt_f, dt_s);
   // The participants were told by the order's stop_reason and have ended: no fatal Error.
   throw CouplingError("coupler: " + failure + "; the state of the last committed step " +
-                      std::to_string(step_) +
-                      " is written: `ffsi run CASE --restart RUN_DIR` resumes from it, with "
-                      "coupling.iterations tolerance, max_iterations or on_non_convergence "
-                      "changed if wanted");
+                      std::to_string(step_) + " is written: " + kResumeHint);
 }
 
 void Coupler::restore_accelerator() {

@@ -227,6 +227,13 @@ int run_coupled_shell(const casefile::LoadedCase& lc, const std::string& out) {
     // The stage loop of DESIGN.md section 2: PREDICT and CORRECT advance from the committed state
     // under the loads just received and send the interface state back; COMMIT commits, writes
     // on the coupler's schedule and acknowledges.
+    // The committed state as the checkpoint of `step`, written before the acknowledgement: the
+    // coupler's manifest may then name it.
+    auto write_committed = [&](long long step) {
+      write_checkpoint(io::checkpoint_path(restart.dir, "shell", step),
+                       {"shell", cfg.run_id, step, model.committed_time()}, model.state());
+      io::prune_checkpoints(restart.dir, "shell", 2);
+    };
     for (;;) {
       const Command cmd = p.next();
       if (cmd.stage == COMMIT && cmd.abandon_step) {
@@ -234,12 +241,7 @@ int run_coupled_shell(const casefile::LoadedCase& lc, const std::string& out) {
         model.discard();
         std::fprintf(stderr, "ffsi-shell: step %lld abandoned (%s); writing step %lld\n",
                      (long long)cmd.step, cmd.stop_reason.c_str(), (long long)cmd.step - 1);
-        if (cmd.write_checkpoint) {
-          write_checkpoint(io::checkpoint_path(restart.dir, "shell", cmd.step - 1),
-                           {"shell", cfg.run_id, cmd.step - 1, model.committed_time()},
-                           model.state());
-          io::prune_checkpoints(restart.dir, "shell", 2);
-        }
+        if (cmd.write_checkpoint) write_committed(cmd.step - 1);
         p.committed(no_limit);
         break;
       }
@@ -248,12 +250,7 @@ int run_coupled_shell(const casefile::LoadedCase& lc, const std::string& out) {
         const VecD<D> end = free_end(model, b);
         tip->row({model.committed_time(), end[0], end[1], total_load[0], total_load[1]});
         if (cmd.write_output) write_snapshot(fields, model, iface, cmd.step + 1, cmd.time + cmd.dt);
-        if (cmd.write_checkpoint) {
-          // Written before the acknowledgement: the coupler's manifest may then name it.
-          write_checkpoint(io::checkpoint_path(restart.dir, "shell", cmd.step),
-                           {"shell", cfg.run_id, cmd.step, model.committed_time()}, model.state());
-          io::prune_checkpoints(restart.dir, "shell", 2);
-        }
+        if (cmd.write_checkpoint) write_committed(cmd.step);
         p.committed(no_limit);
         if (cmd.stop) break;
         continue;
