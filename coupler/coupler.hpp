@@ -1,6 +1,7 @@
 // The coupler: binds one ROUTER socket, admits one FLUID and one STRUCTURE participant, and runs
-// the serial-staggered predictor-corrector (DESIGN.md §2, docs/protocol.md). Any dead, silent or
-// failed peer aborts the run with a CouplingError naming it, after telling the survivor.
+// the coupled steps, explicit or with coupling iterations (docs/design.md, "One coupled step";
+// docs/protocol.md). Any dead, silent or failed peer aborts the run with a CouplingError naming
+// it, after telling the survivor.
 #pragma once
 
 #include <atomic>

@@ -1,4 +1,5 @@
-// The fluid side of DESIGN.md §2. Each PREDICT: wall at t^n (the coupler's latest interface
+// The fluid side of docs/design.md, "One coupled step".
+// Each PREDICT: wall at t^n (the coupler's latest interface
 // state), rates, advance to t^n+1/2, loads at t^n back. Each CORRECT: wall at t^n+1/2, rates,
 // complete the step, loads at t^n+1/2 back. COMMIT: wall at t^n+1, check and commit, write on
 // the coupler's schedule, propose the next dt.
@@ -502,7 +503,8 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
     LoadSender loads(c, F.density(), scene.params.dx);
     StageClock clock;
 
-    // The stage loop of DESIGN.md section 2: the wall at the coupler's latest interface state,
+    // The stage loop of docs/design.md, "One coupled step":
+    // the wall at the coupler's latest interface state,
     // then predict or correct (loads back), or commit (output, checkpoint, next dt). Coupled
     // implicitly, every CORRECT repeats the step toward a trial end state, and may come again
     // (docs/protocol.md, "Implicit coupling").

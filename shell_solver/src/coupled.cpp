@@ -1,4 +1,5 @@
-// The structure side of DESIGN.md §2: every PREDICT and CORRECT advances from the committed
+// The structure side of docs/design.md, "One coupled step":
+// every PREDICT and CORRECT advances from the committed
 // state t^n to the stage's target time under the loads just received (ShellModel::advance
 // restarts from the committed state and sub-cycles at the shell's own stable step); COMMIT
 // makes the corrector's state the committed one. The interface is the beam's free particles
@@ -224,7 +225,8 @@ int run_coupled_shell(const casefile::LoadedCase& lc, const std::string& out) {
     p.initialize_structure(def, state, no_limit);
     std::vector<VecD<D>> load(model.size(), VecD<D>::Zero());
     VecD<D> total_load = VecD<D>::Zero();
-    // The stage loop of DESIGN.md section 2: PREDICT and CORRECT advance from the committed state
+    // The stage loop of docs/design.md, "One coupled step":
+    // PREDICT and CORRECT advance from the committed state
     // under the loads just received and send the interface state back; COMMIT commits, writes
     // on the coupler's schedule and acknowledges.
     // The committed state as the checkpoint of `step`, written before the acknowledgement: the
