@@ -250,7 +250,8 @@ void Coupler::restore(double& t, double& next_write) {
   try {
     io::CheckpointReader r(path);
     r.expect({"coupler", o_.run_id, o_.restart_step, 0});
-    if (r.attribute_string("case_hash") != o_.case_hash)
+    const std::string written = r.attribute_string("case_hash");
+    if (written != o_.case_hash && written != o_.case_hash_v1)
       throw std::runtime_error(path + ": written for another case (case_hash " +
                                r.attribute_string("case_hash") + ", this case " + o_.case_hash +
                                ")");

@@ -32,6 +32,7 @@ struct CouplerOptions {
   std::string checkpoint_dir;
   long long restart_step = -1;
   std::string case_hash;  // io::fnv1a_hex of the resolved case text, kept in the manifest
+  std::string case_hash_v1;  // the same under restart_identity_v1: older checkpoints carry it
 };
 
 // The run ended because one of its participants was refused at the handshake (a contract

@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
       throw std::invalid_argument("--restart needs --out or --checkpoint-dir");
     }
     o.case_hash = ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity(c));
+    o.case_hash_v1 = ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity_v1(c));
     o.end_time = c.end_time();
     o.field_interval = c.output().field_interval();
     if (o.end_time <= 0 && o.section.max_steps() <= 0)

@@ -192,3 +192,22 @@ TEST(CaseLoader, PrintResolvedShowsDefaultsUnitsAndDerived) {
   EXPECT_NE(text.find("# series_interval: 0  # [s] default"), std::string::npos) << text;
   EXPECT_NE(text.find("h = 0.0125 m"), std::string::npos) << text;
 }
+
+// A restart may extend a run (a later end_time or max_steps) and change its checkpoint cadence:
+// none of those is part of what the checkpoint must match; the physics is.
+TEST(CaseLoader, RestartIdentityIgnoresTheEndAndTheCheckpointCadenceButNotThePhysics) {
+  auto lc = load_case(write_case("good.case", kGood));
+  const std::string base = ffsi::casefile::restart_identity(lc.get());
+  ffsi::casefile::Case longer = lc.get();
+  longer.set_end_time(30);
+  longer.mutable_coupling()->set_max_steps(1000);
+  longer.mutable_coupling()->set_checkpoint_every_seconds(60);
+  longer.mutable_coupling()->set_checkpoint_every_steps(7);
+  EXPECT_EQ(ffsi::casefile::restart_identity(longer), base);
+  ffsi::casefile::Case other = lc.get();
+  other.mutable_fluid()->set_cfl(0.125);
+  EXPECT_NE(ffsi::casefile::restart_identity(other), base);
+  ffsi::casefile::Case finer = lc.get();
+  finer.set_resolution(41);
+  EXPECT_NE(ffsi::casefile::restart_identity(finer), base);
+}

@@ -37,3 +37,11 @@ add_test(NAME reliability.restart_iterations
                  ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/reliability/restart_iterations)
 set_tests_properties(reliability.restart_iterations PROPERTIES LABELS coupled TIMEOUT 300
   ENVIRONMENT "OMP_NUM_THREADS=2" RUN_SERIAL TRUE)
+
+# A finished run extended by a restart with a later end (max_steps 30 -> 60), bit-identical with
+# the uninterrupted run (~10 s).
+add_test(NAME reliability.restart_extend
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart_extend.py
+                 ${CMAKE_BINARY_DIR} ${CMAKE_BINARY_DIR}/reliability/restart_extend)
+set_tests_properties(reliability.restart_extend PROPERTIES LABELS coupled TIMEOUT 300
+  ENVIRONMENT "OMP_NUM_THREADS=2" RUN_SERIAL TRUE)

@@ -162,11 +162,12 @@ int postprocess(const ffsi::casefile::Case& c, const std::string& out) {
 
 // Refuses a restart directory that cannot give a consistent restart, with the reason: no
 // manifest, a checkpoint of another run or case, or files that disagree on the step.
-ffsi::io::CheckpointManifest check_restart(const std::string& out, const ffsi::casefile::Case& c,
-                                           const std::string& case_hash) {
+ffsi::io::CheckpointManifest check_restart(const std::string& out, const ffsi::casefile::Case& c) {
   const std::string dir = out + "/checkpoint";
   ffsi::io::CheckpointManifest m = ffsi::io::read_manifest(dir);
-  if (m.case_hash != case_hash)
+  const std::string case_hash = ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity(c));
+  if (m.case_hash != case_hash &&
+      m.case_hash != ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity_v1(c)))
     throw std::runtime_error(dir + "/manifest.json: the checkpoint belongs to another case (hash " +
                              m.case_hash + ", this one " + case_hash +
                              "): give the same case file and the same --ci / --resolution");
@@ -179,7 +180,8 @@ ffsi::io::CheckpointManifest check_restart(const std::string& out, const ffsi::c
       (c.end_time() > 0 && m.time >= c.end_time() * (1 - 1e-12)))
     throw std::runtime_error(dir +
                              "/manifest.json: nothing to resume: the run had finished (step " +
-                             std::to_string(m.step) + ", t = " + std::to_string(m.time) + " s)");
+                             std::to_string(m.step) + ", t = " + std::to_string(m.time) +
+                             " s); a later end_time or coupling.max_steps extends it");
   for (const auto& [process, file] : m.files) {
     ffsi::io::CheckpointReader r(dir + "/" + file);
     r.expect({process, m.run_id, m.step, 0});
@@ -278,7 +280,7 @@ int ffsi_run_main(int argc, char** argv) {
   ffsi::io::CheckpointManifest manifest;
   if (!restart_dir.empty()) {
     try {
-      manifest = check_restart(out, c, ffsi::io::fnv1a_hex(ffsi::casefile::restart_identity(c)));
+      manifest = check_restart(out, c);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "ffsi run: cannot restart: %s\n", e.what());
       return 2;

@@ -66,8 +66,8 @@ void print(const pb::Message& m, int depth, std::ostringstream& os) {
 
 }  // namespace
 
-std::string restart_identity(const Case& c) {
-  Case k = c;
+namespace {
+std::string text_without_iteration_limits(Case k) {
   if (k.coupling().has_iterations()) {
     auto* it = k.mutable_coupling()->mutable_iterations();
     it->clear_tolerance(), it->clear_max_iterations(), it->clear_on_non_convergence();
@@ -75,6 +75,21 @@ std::string restart_identity(const Case& c) {
   std::string text;
   google::protobuf::TextFormat::PrintToString(k, &text);
   return text;
+}
+}  // namespace
+
+std::string restart_identity_v1(const Case& c) { return text_without_iteration_limits(c); }
+
+std::string restart_identity(const Case& c) {
+  Case k = c;
+  // When the run stops and how often it checkpoints decide nothing about the state a
+  // checkpoint holds: a finished run is extended by restarting it with a later end_time (or a
+  // larger max_steps), and the checkpoint cadence may change on the way.
+  k.clear_end_time();
+  k.mutable_coupling()->clear_max_steps();
+  k.mutable_coupling()->clear_checkpoint_every_steps();
+  k.mutable_coupling()->clear_checkpoint_every_seconds();
+  return text_without_iteration_limits(k);
 }
 
 std::string print_resolved(const LoadedCase& loaded, const std::vector<DerivedQuantity>& derived) {

@@ -89,9 +89,14 @@ std::string print_resolved(const LoadedCase& loaded,
                            const std::vector<DerivedQuantity>& derived = {});
 
 // What a restart must match: the case in text format without the settings a restart may change
-// (coupling.iterations' tolerance, max_iterations and on_non_convergence: they decide only when
+// (end_time, coupling.max_steps and the checkpoint cadence: they decide when the run stops and
+// when it writes, so a finished run is extended by restarting it with a later end; and
+// coupling.iterations' tolerance, max_iterations and on_non_convergence: they decide only when
 // a step's iterations end, not the state a checkpoint holds). Its hash is the checkpoint's
 // case_hash, so a run stopped by a non-converging step can resume with other such settings.
 std::string restart_identity(const Case& c);
+// The identity checkpoints written before the end and the cadence could change carry (all but
+// the iteration limits): a restart accepts either, so those runs still resume.
+std::string restart_identity_v1(const Case& c);
 
 }  // namespace ffsi::casefile

@@ -1,5 +1,6 @@
 // A coupled solver's view of the run: connect, hand over / learn the interface, then obey the
-// coupler stage by stage. Sockets, messages, checks and heartbeats stay inside.
+// coupler stage by stage (docs/design.md, "The participant API"). Sockets, messages, checks and
+// heartbeats stay inside.
 //
 // Fluid main loop:                         Structure main loop:
 //   Participant p(cfg);                      Participant p(cfg);
@@ -10,10 +11,14 @@
 //       commit(); write if c.write_output;       commit(); write if c.write_output;
 //       p.committed(my_dt());                    p.committed(my_dt());
 //       if (c.stop) break; continue; }           if (c.stop) break; continue; }
-//     wall = p.state();  // t^n or t^n+dt/2     restore committed state (t^n);
-//     advance to c.target_time(), computing     apply p.loads(); advance to c.target_time();
-//     loads; p.send_loads(loads); }            p.send_state(state); }
+//     wall = p.state();  // see state()         restore committed state (t^n);
+//     PREDICT: predict to t^n + dt/2;          apply p.loads(); advance to c.target_time();
+//     CORRECT: complete the step (implicit:    p.send_state(state); }
+//       repeat it from t^n, wall moving to
+//       the trial end state); compute loads;
+//     p.send_loads(loads); }
 //   p.finalize();                            p.finalize();
+// (A COMMIT with c.abandon_step: go back to t^n instead of committing; see Command.)
 //
 // Every failure that ends the run (dead or silent coupler, fatal Error, refused handshake)
 // throws CouplingError naming the peer; the solver should flush its output and exit nonzero.
@@ -58,8 +63,9 @@ struct Command {
   double dt = 0;
   bool write_output = false, write_checkpoint = false, stop = false;
   std::string stop_reason;
-  // CORRECT of an implicitly coupled run: 0 first, k > 0 = the k-th repetition of the corrector
-  // from the same state (fluid: the predicted state; structure: the committed t^n).
+  // CORRECT of an implicitly coupled run: 0 first, k > 0 = the k-th repetition. Every iteration
+  // starts again from the committed state t^n, in both participants: the fluid repeats its
+  // predictor and corrector, the structure its advance over dt.
   int iteration = 0;
   // COMMIT only (with stop): the step did not converge; go back to t^n instead of committing,
   // and write the checkpoint of step - 1 if write_checkpoint (kAbandonStepCapability).
