@@ -31,7 +31,7 @@ struct CouplerOptions {
   // coupler orders none. restart_step >= 0 resumes from DIR/coupler_<restart_step>.h5.
   std::string checkpoint_dir;
   long long restart_step = -1;
-  std::string case_hash;  // io::fnv1a_hex of the resolved case text, kept in the manifest
+  std::string case_hash;     // io::fnv1a_hex of the resolved case text, kept in the manifest
   std::string case_hash_v1;  // the same under restart_identity_v1: older checkpoints carry it
 };
 

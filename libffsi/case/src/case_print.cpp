@@ -78,7 +78,9 @@ std::string text_without_iteration_limits(Case k) {
 }
 }  // namespace
 
-std::string restart_identity_v1(const Case& c) { return text_without_iteration_limits(c); }
+std::string restart_identity_v1(const Case& c) {
+  return text_without_iteration_limits(c);
+}
 
 std::string restart_identity(const Case& c) {
   Case k = c;
