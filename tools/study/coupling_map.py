@@ -24,6 +24,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 ROOT = os.path.dirname(os.path.dirname(HERE))
 sys.path.insert(0, HERE)
 import casetext  # noqa: E402
+import portable  # noqa: E402
 from sweep import periodic  # noqa: E402
 
 # name -> the coupling.iterations block (None: explicit). The *_accept variants commit a step
@@ -186,9 +187,15 @@ def main():
                 "%.2f/%s" % (res["iterations_mean"], res["iterations_max"])
                 if res["iterations_mean"] else "-", res["reason"][:80]), flush=True)
     results.sort(key=lambda r: (list(SCHEMES).index(r["scheme"]), -r["lambda"]))
+    # map.md and results.csv are committed: this machine's directories are named as the command
+    # line names them when that is relative, else OUT and BIN (portable.py).
+    here = [(os.path.abspath(d), d if not os.path.isabs(d) else name)
+            for d, name in ((a.out, "OUT"), (a.bin, "BIN"))]
+    for r in results:
+        r["reason"] = portable.text(r["reason"], here)
     meta = dict(resolution=a.resolution, end_time=a.end_time, cfl=a.cfl, jobs=a.jobs,
                 threads=a.threads, host=socket.gethostname(), cpus=os.cpu_count(),
-                wall_s=round(time.time() - t0, 1), command=" ".join(sys.argv))
+                wall_s=round(time.time() - t0, 1), command=portable.command(sys.argv))
     with open(os.path.join(out, "results.json"), "w") as f:
         json.dump(dict(meta=meta, runs=results), f, indent=1, default=float)
     cols = ["scheme", "lambda", "completed", "t_reached", "steps", "iterations_mean",

@@ -24,6 +24,8 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "plots"))
 sys.path.insert(0, os.path.join(HERE, "..", "analysis"))
+sys.path.insert(0, HERE)
+import portable  # noqa: E402
 
 COLORS = dict(survived="tab:green", blew_up="tab:red", timeout="tab:gray", error="black",
               not_run="white")
@@ -39,7 +41,21 @@ def load(results_dir, study):
     with open(p) as f:
         data = json.load(f)
     fill_from_pack(data, os.path.join(results_dir, study))
+    without_machine_paths(data)
     return data
+
+
+def without_machine_paths(data):
+    """The reports are committed: the paths of the machine the study ran on (in the command line
+    and in run messages, also of results written before sweep.py removed them) become OUT, BIN
+    or repository-relative paths (portable.py)."""
+    command = data["meta"].get("command", "")
+    dirs = portable.dirs_of(command)
+    data["meta"]["command"] = portable.command(command)
+    for r in data["runs"]:
+        for key in ("message", "metrics_missing", "command"):
+            if isinstance(r.get(key), str):
+                r[key] = portable.text(r[key], dirs)
 
 
 def fill_from_pack(data, study_dir):

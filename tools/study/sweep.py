@@ -29,6 +29,7 @@ sys.path.insert(0, HERE)
 sys.path.insert(0, os.path.join(ROOT, "tools", "analysis"))
 import casetext  # noqa: E402
 import classify  # noqa: E402
+import portable  # noqa: E402
 from studies import STUDIES, Variant  # noqa: E402
 
 STOP_GRACE = 8.0  # seconds before the deadline at which running jobs are stopped
@@ -279,12 +280,20 @@ def main():
         print("  %-16s %s" % (r["name"], r["status"]))
     order = {v.name: i for i, v in enumerate(variants)}
     results.sort(key=lambda r: order.get(r["name"], 0))
+    # Reports are committed: this machine's directories are named as the command line names
+    # them when that is relative, else OUT and BIN (portable.py).
+    here = [(os.path.abspath(d), d if not os.path.isabs(d) else name)
+            for d, name in ((a.out, "OUT"), (a.bin, "BIN"))]
+    for r in results:
+        for key in ("message", "command"):
+            if r.get(key):
+                r[key] = portable.text(r[key], here)
     meta = dict(study=a.study, resolution=res, end_time=end, backend=a.backend, jobs=jobs,
                 threads=a.threads, timed=S["timed"], host=socket.gethostname(),
                 cpus=os.cpu_count(), started=time.strftime("%Y-%m-%dT%H:%M:%SZ",
                                                            time.gmtime(t_start)),
                 wall_s=round(time.time() - t_start, 1), deadline_s=a.deadline,
-                thresholds=classify.thresholds(), command=" ".join(sys.argv),
+                thresholds=classify.thresholds(), command=portable.command(sys.argv),
                 base_case=os.path.relpath(os.path.join(out, "base.case"), out))
     gpu = shutil.which("nvidia-smi")
     if gpu and a.backend == "cuda":

@@ -11,6 +11,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import casetext  # noqa: E402
 import classify  # noqa: E402
+import portable  # noqa: E402
 import sweep  # noqa: E402
 from studies import STUDIES  # noqa: E402
 
@@ -156,6 +157,29 @@ class Classify(unittest.TestCase):
             self.assertAlmostEqual(m["mismatch_x"], 0.0, places=9)
             self.assertAlmostEqual(m["mismatch_y"], 0.0, places=6)  # %g rows
             self.assertAlmostEqual(m["cd_shell_mean"], 0.5, places=9)
+
+
+class Portable(unittest.TestCase):
+    """Committed reports name no directory of the machine a study ran on."""
+
+    def test_command_line(self):
+        root = portable.ROOT
+        cmd = [os.path.join(root, "tools", "study", "sweep.py"), "stability", "--bin",
+               "/scratch/x/build/bin", "--out=/scratch/runs", "--resolution", "27"]
+        self.assertEqual(portable.command(cmd), "tools/study/sweep.py stability --bin BIN "
+                         "--out=OUT --resolution 27")
+        # A checkout elsewhere: the repository's own file keeps its relative path.
+        self.assertEqual(portable.command("/elsewhere/ffsi/tools/study/sweep.py cost --bin "
+                                          "build/bin --out runs"),
+                         "tools/study/sweep.py cost --bin build/bin --out runs")
+
+    def test_messages(self):
+        dirs = portable.dirs_of("sweep.py force_model --bin b --out /scratch/st")
+        self.assertEqual(portable.text("error: /scratch/st/force_model/cases/k.case:29:14: "
+                                       "fluid.turbulence", dirs),
+                         "error: OUT/force_model/cases/k.case:29:14: fluid.turbulence")
+        self.assertEqual(portable.text("f / 2, p2p/L, logs in /scratch/other/run.log"),
+                         "f / 2, p2p/L, logs in run.log")
 
 
 if __name__ == "__main__":
