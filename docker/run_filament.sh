@@ -11,13 +11,15 @@
 #     --no-containers  the same three command lines with the same executables (build-docker/
 #                      build/bin), environment and socket, started on the host: the reference
 #                      for the run time (builds nothing; the images must have been built)
-# Images: ffsi/debian:12 (debootstrap of Debian 12 from the mirror this host's apt uses, then
-# docker import: no registry needed), ffsi/build, ffsi/runtime, ffsi/fluid, ffsi/shell,
+# Images: ffsi/debian:12 (debootstrap of Debian 12 from the archive this host's apt sources
+# name, or FFSI_DEBIAN_MIRROR; the script stops, saying so, when there is neither; then docker
+# import: no registry needed), ffsi/build, ffsi/runtime, ffsi/fluid, ffsi/shell,
 # ffsi/coupler. The executables are compiled in a container of ffsi/build with the source tree
 # and the host's CUDA toolkit ($FFSI_CUDA_HOME, default /usr/local/cuda) bind-mounted
 # read-only, into build-docker/build (kept: rebuilds are incremental). Environment:
 # FFSI_DOCKER_WORK (default build-docker/), OMP_NUM_THREADS (2), FFSI_RUN_ID (filament-docker),
-# FFSI_DEBIAN_MIRROR, FFSI_CUDA_HOME. Prints the time of each stage; docs/docker.md.
+# FFSI_DEBIAN_MIRROR, FFSI_DEBIAN_SECURITY (default: the host's security archive; none: the
+# image has no security suite), FFSI_CUDA_HOME. Prints the time of each stage; docs/docker.md.
 # Needs: docker (docker.io), docker-compose, and for the base image debootstrap and root.
 # Exit status: 0 all three containers exited 0; 1 a stage failed; 2 bad arguments.
 set -euo pipefail
@@ -64,35 +66,58 @@ have_image() { docker image inspect "$1" >/dev/null 2>&1; }
 command -v docker >/dev/null || die "docker not found (apt-get install docker.io)"
 docker info >/dev/null 2>&1 || die "no Docker engine answers (start dockerd)"
 
-# The Debian mirror this host's apt uses (deb822 or one-line sources), else deb.debian.org.
+# The archive URIs of this host's apt sources, one a line: deb822 (URIs: in
+# /etc/apt/sources.list.d/*.sources) and one-line ("deb [options] URI suite ..." in
+# /etc/apt/sources.list and sources.list.d/*.list).
+APT_SOURCES="/etc/apt/sources.list.d/*.sources, /etc/apt/sources.list(.d/*.list)"
+apt_uris() {
+  {
+    grep -hs '^URIs:' /etc/apt/sources.list.d/*.sources | sed 's/^URIs:[[:space:]]*//' |
+      tr ' \t' '\n\n'
+    grep -hs '^deb[[:space:]]' /etc/apt/sources.list /etc/apt/sources.list.d/*.list |
+      sed -E 's/^deb[[:space:]]+(\[[^]]*\][[:space:]]+)?//' | awk '{print $1}'
+  } | grep -v '^$' || true
+}
+# The Debian archive for the base image: FFSI_DEBIAN_MIRROR, else the first non-security archive
+# of this host's apt sources; none: says so and fails (no built-in fallback).
 mirror() {
   [ -n "${FFSI_DEBIAN_MIRROR:-}" ] && { echo "$FFSI_DEBIAN_MIRROR"; return; }
   local m
-  m=$(grep -hs '^URIs:' /etc/apt/sources.list.d/*.sources | awk '{print $2}' |
-      grep -v security | head -1 || true)
-  [ -z "$m" ] && m=$(grep -hs '^deb ' /etc/apt/sources.list | awk '{print $2}' |
-                     grep -v security | head -1 || true)
-  echo "${m:-http://deb.debian.org/debian}"
+  m=$(apt_uris | grep -v security | head -1 || true)
+  if [ -z "$m" ]; then
+    say "found no Debian archive in this host's apt sources ($APT_SOURCES):" \
+      "set FFSI_DEBIAN_MIRROR to the archive to build the base image from"
+    return 1
+  fi
+  echo "$m"
+}
+# The security archive: FFSI_DEBIAN_SECURITY, else the host's apt sources' one; empty: none.
+security_mirror() {
+  if [ -n "${FFSI_DEBIAN_SECURITY:-}" ]; then echo "$FFSI_DEBIAN_SECURITY"; return; fi
+  apt_uris | grep security | head -1 || true
 }
 
-# ffsi/debian:12 from Debian's archive: debootstrap (minbase) into a directory, the same
-# suites as the host (bookworm, -updates, -security) in its sources, then docker import.
+# ffsi/debian:12 from Debian's archive: debootstrap (minbase) into a directory, the suites
+# bookworm, -updates and (where a security archive is known) -security in its sources, then
+# docker import.
 base_image() {
   [ "$(id -u)" -eq 0 ] || { say "the base image needs root (debootstrap)"; return 1; }
   command -v debootstrap >/dev/null || { say "apt-get install debootstrap"; return 1; }
-  local m dir
-  m=$(mirror)
+  local m sec dir
+  m=$(mirror) || return 1
+  sec=$(security_mirror)
+  [ -n "$sec" ] || say "found no security archive in this host's apt sources ($APT_SOURCES)" \
+                       "and FFSI_DEBIAN_SECURITY is unset: the image's apt sources get no" \
+                       "bookworm-security suite"
   dir=$(mktemp -d /tmp/ffsi-rootfs-XXXXXX)
   say "debootstrap bookworm from $m"
   debootstrap --variant=minbase bookworm "$dir" "$m" > "$WORK/debootstrap.log" 2>&1 ||
     { tail -5 "$WORK/debootstrap.log"; rm -rf "$dir"; return 1; }
-  local sec=${m%/debian}/debian-security
-  [ "$sec" = "$m/debian-security" ] && sec=http://deb.debian.org/debian-security
-  cat > "$dir/etc/apt/sources.list" <<EOS
-deb $m bookworm main
-deb $m bookworm-updates main
-deb $sec bookworm-security main
-EOS
+  {
+    echo "deb $m bookworm main"
+    echo "deb $m bookworm-updates main"
+    [ -z "$sec" ] || echo "deb $sec bookworm-security main"
+  } > "$dir/etc/apt/sources.list"
   rm -rf "$dir"/var/cache/apt/archives/*.deb "$dir"/var/lib/apt/lists/*
   tar --numeric-owner -C "$dir" -c . | docker import -c 'CMD ["/bin/bash"]' - ffsi/debian:12 >/dev/null
   local rc=$?

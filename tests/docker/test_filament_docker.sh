@@ -12,7 +12,8 @@
 # Also: the fluid binary has the CUDA backend in it (its --help), and the containers had no
 # network (ipc) or the host's (tcp), never a bridge.
 # Label `docker` (ctest -L docker): not in `./run test` (no Docker engine in CI). Needs a Docker
-# engine, docker-compose, and for the first image build root, debootstrap and the Debian mirror.
+# engine, docker-compose, and for the first image build root, debootstrap and a Debian archive
+# in the host's apt sources (or FFSI_DEBIAN_MIRROR).
 # Work directory: $FFSI_DOCKER_WORK or BUILD_DIR/docker (images are rebuilt from it).
 # Exit 0 pass, 1 fail, 77 skipped (no engine).
 set -uo pipefail
