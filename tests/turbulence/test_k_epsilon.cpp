@@ -24,7 +24,7 @@ double decay_error(double dt_fraction) {
 TEST(KEpsilon, DecayConvergesAtFirstOrder) {
   const double e1 = decay_error(1.0 / 200), e2 = decay_error(1.0 / 400),
                e3 = decay_error(1.0 / 800);
-  EXPECT_LT(e3, 5e-3);  // the 0.5% at t = 2 k0/eps0 needs ~800 steps over that time
+  EXPECT_LT(e3, 5e-3);  // the required 0.5% at t = 2 k0/eps0 needs ~800 steps over that time
   const double order = std::log2(e2 / e3);
   EXPECT_NEAR(order, 1.0, 0.1) << e1 << " " << e2 << " " << e3;
 }

@@ -14,7 +14,7 @@
     steps) with an iterations block (IQN-ILS, tolerance 1e-6): the beam's implicit run
     completes and iterates; its tip (fluid/filament_series.csv tip_x, tip_y), with E = the
     tip's largest y excursion (0.029 L):
-    - against the beam's explicit run: within 1 % of E (the issue's bar at lambda = 1.5: every
+    - against the beam's explicit run: within 1 % of E (the requirement at lambda = 1.5: every
       scheme the same flapping within 1 %; measured 0.16 %; ffsi-shell's own implicit-explicit
       difference is 0.21 %);
     - against ffsi-shell: the beam (a Kirchhoff rod) and the shell (TL-SPH) are different
