@@ -1,5 +1,7 @@
 # ffsi-coupler: owns time and stage order of a coupled run (docs/protocol.md).
-add_executable(ffsi-coupler main.cpp coupler.cpp admission.cpp interface_vector.cpp)
+add_executable(ffsi-coupler main.cpp coupler.cpp coupler_run.cpp coupler_restart.cpp admission.cpp
+               coupling_scheme.cpp implicit_scheme.cpp convergence.cpp checkpoint_policy.cpp
+               step_log.cpp interface_vector.cpp)
 target_link_libraries(ffsi-coupler PRIVATE ffsi_participant ffsi_case ffsi_io)
 # `ffsi run` as its own executable until tools/ffsi's driver dispatches to ffsi_run_main.
 if(EXISTS ${PROJECT_SOURCE_DIR}/tools/ffsi/run_command.cpp)

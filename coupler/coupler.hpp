@@ -1,7 +1,13 @@
 // The coupler: binds one ROUTER socket, admits one FLUID and one STRUCTURE participant, and runs
-// the coupled steps, explicit or with coupling iterations (docs/design.md, "One coupled step";
+// the coupled steps with the case's coupling scheme (docs/design.md, "One coupled step";
 // docs/protocol.md). Any dead, silent or failed peer aborts the run with a CouplingError naming
 // it, after telling the survivor.
+//   coupler_run.cpp      Coupler::run: set-up, the step loop, the COMMIT, a step given up
+//   coupler_restart.cpp  resuming from a checkpoint, the coupler's checkpoint file
+//   coupler.cpp          the socket, CURVE's ZAP handler, sending, waiting, the stage exchanges
+//   admission.cpp        handshakes, refusals, the end of a run
+//   coupling_scheme.hpp  the schemes (serial-staggered, implicit_scheme.hpp), convergence.hpp
+//   checkpoint_policy.hpp, step_log.hpp  when to checkpoint; coupling_steps.csv
 #pragma once
 
 #include <atomic>
@@ -12,10 +18,12 @@
 #include <vector>
 #include <zmq.hpp>
 
+#include "checkpoint_policy.hpp"
+#include "coupling_scheme.hpp"
 #include "ffsi/case.pb.h"
-#include "ffsi/coupling/acceleration.hpp"
 #include "ffsi/coupling/messages.hpp"
 #include "ffsi/coupling/security.hpp"
+#include "step_log.hpp"
 
 namespace ffsi::coupling {
 
@@ -42,12 +50,14 @@ class ParticipantRefused : public CouplingError {
   using CouplingError::CouplingError;
 };
 
-class Coupler {
+// The coupler is the Participants of its coupling scheme: the scheme orders the stages, the
+// coupler sends, waits and watches.
+class Coupler : private Participants {
  public:
   explicit Coupler(CouplerOptions o);
   ~Coupler();
   // Runs to the end; returns normally on a clean stop, throws CouplingError on an abort (after
-  // sending a fatal Error to every surviving peer, or after a step given up: abandon_step).
+  // sending a fatal Error to every surviving peer, or after a step given up: give_up_step).
   void run(const std::atomic<bool>& stop_requested);
 
  private:
@@ -72,15 +82,62 @@ class Coupler {
     Envelope got;
     bool done = false;
   };
+  // The run's time: t^n of the next step, the next field output time and the participants'
+  // last dt proposals (all in the coupler's checkpoint).
+  struct RunTime {
+    double t = 0;
+    double next_write = 0;
+    double dt_fluid = 0, dt_structure = 0;
+  };
+  struct DtProposals {
+    double fluid, structure;
+  };
+
+  // coupler_run.cpp: one coupled step after another.
+  // Before the first step: the restart, SETUP, the case's scheme, the checkpoint policy; the
+  // coupling_steps.csv to write the steps into.
+  StepLog set_up();
+  // SETUP: the structure's interface to the fluid, both dt proposals; the structure's state.
+  InterfaceState exchange_setup();
+  // t^n and dt of the next step (the order of its PREDICT and CORRECT).
+  StepControl next_step_order();
+  // The COMMIT's order: output, checkpoint and stop flags for the step that ends at t + dt.
+  StepControl commit_order(const StepControl& step_order);
+  // The step ends in `end`: it goes to the fluid, then the COMMIT's order to both (send_commit);
+  // with their answers (commit_answers) time_ moves on to t + dt and the new dt proposals.
+  void commit_step(const InterfaceState& end, const StepControl& commit);
+  void send_commit(const InterfaceState& end, const StepControl& order);
+  DtProposals commit_answers();
+  // A step that did not converge: both participants go back to t^n and, where both can
+  // (kAbandonStepCapability and checkpoints), write the checkpoint of step_ - 1 with the
+  // coupler's; then the run ends naming the failure and the state to resume from.
+  [[noreturn]] void give_up_step(const StepControl& step_order, const StepResult& step);
+  void print_end(const StepControl& commit) const;
+  bool restarting() const { return o_.restart_step >= 0; }
+
+  // coupler_restart.cpp: step_ and time_ from the checkpoint; the checks of a resumed run.
+  void resume_from_checkpoint();
+  void check_resumed_structure(const InterfaceState& setup_state);
+  void write_checkpoint();
+
+  // coupler.cpp: the connection.
   Peer& peer(Role r) { return r == FLUID ? fluid_ : structure_; }
   void wait(std::vector<Expect*> ex, bool setup);
+  InterfaceLoads fluid_stage(Stage stage, const StepControl& order,
+                             const InterfaceState* wall) override;
+  InterfaceState structure_stage(Stage stage, const StepControl& order,
+                                 InterfaceLoads loads) override;
+  void send_order(Peer& p, const StepControl& order, Stage stage);
+  void send_state(Peer& p, const InterfaceState& state, Stage stage);
+  void zap_loop();
+  void send_to(Peer& p, Envelope& e, int64_t step, Stage stage);
+  void send_raw(const std::string& identity, const Envelope& e);
+
+  // admission.cpp
   // `user` = ZAP User-Id of the connection (the role of its CURVE key; "" without CURVE).
   void handle(const std::string& identity, const zmq::message_t& payload, const std::string& user,
               std::vector<Expect*>& ex);
   void handshake(const std::string& identity, const Envelope& e, const std::string& user);
-  void zap_loop();
-  void send_to(Peer& p, Envelope& e, int64_t step, Stage stage);
-  void send_raw(const std::string& identity, const Envelope& e);
   // A non-fatal Error to `identity`; `about` = the refused sender's role, if known.
   void reject(const std::string& identity, const std::string& who, const std::string& reason,
               Role about);
@@ -91,28 +148,6 @@ class Coupler {
   [[noreturn]] void abort(const std::string& reason, Role about, bool refused = false);
   void tell_late_joiners(const std::string& reason);
   LoadKind load_kind() const;
-  // The fluid's loads answering the order of `stage` just sent to it.
-  InterfaceLoads fluid_loads(Stage stage);
-  // Loads, then the order `control` of `stage`, to the structure; its InterfaceState answer.
-  InterfaceState structure_stage(InterfaceLoads loads, Envelope& control, Stage stage);
-  // Implicit coupling: the iterations (CORRECT orders) of step_ until the interface residual
-  // is below the case's tolerance (docs/protocol.md, "Implicit coupling"). `c` is the step's
-  // StepControl, `predicted` the structure's predicted state (t^n + dt/2). The outcome is the
-  // structure's last state at t + dt, or (on_non_convergence: STOP) why the step failed.
-  struct StepOutcome {
-    InterfaceState end;
-    std::string failure;  // empty: commit `end`
-  };
-  StepOutcome iterate_step(Envelope& c, const InterfaceState& predicted, double t, double dt);
-  // A step that did not converge: both participants go back to t^n and, where both can
-  // (kAbandonStepCapability and checkpoints), write the checkpoint of step_ - 1 with the
-  // coupler's; then the run ends naming `failure` and the state to resume from.
-  [[noreturn]] void abandon_step(Envelope& c, const std::string& failure, double t,
-                                 double next_write, double dt_f, double dt_s);
-  // Restart: step_, t, next_write and the peers' last dt proposals from the checkpoint.
-  void restore(double& t, double& next_write);
-  void restore_accelerator();
-  void write_checkpoint(double t, double next_write, double dt_f, double dt_s);
 
   CouplerOptions o_;
   zmq::context_t ctx_;
@@ -128,26 +163,11 @@ class Coupler {
   std::chrono::steady_clock::time_point started_;
   int64_t step_ = 0;
   Stage stage_ = SETUP;
-  double saved_dt_f_ = 0;  // the fluid's proposal at the checkpoint restarted from
-  std::chrono::steady_clock::time_point last_checkpoint_;
-  long long checkpoint_step_ = -1;  // the step of the last complete checkpoint (-1: none)
   const std::atomic<bool>* stop_requested_ = nullptr;  // run()'s flag (SIGINT / SIGTERM)
-  // Implicit coupling only: the committed interface state t^n, the accelerator (its history
-  // spans steps, so it is checkpointed), and the last step's correctors and residual.
-  InterfaceState committed_;
-  // Implicit: the loads of the last step's last iteration, the structure's next predictor's
-  // (the fluid skips its own predictor then; in the checkpoint for a bit-identical restart).
-  InterfaceLoads last_loads_;
-  std::unique_ptr<Accelerator> accelerator_;
-  // The step's accelerator when a stall restarted it mid-step (iterate_step): what a step given
-  // up returns to.
-  std::unique_ptr<Accelerator> step_start_accelerator_;
-  int iterations_ = 1;
-  double residual_ = 0;
-  long long iterations_total_ = 0;
-  int iterations_max_ = 0;
-  long long unconverged_steps_ = 0;     // committed by on_non_convergence: ACCEPT
-  long long accelerator_restarts_ = 0;  // after a stall (iterate_step)
+  RunTime time_;
+  double saved_dt_fluid_ = 0;  // the fluid's proposal at the checkpoint restarted from
+  CheckpointPolicy checkpoints_;
+  std::unique_ptr<CouplingScheme> scheme_;
 };
 
 }  // namespace ffsi::coupling
