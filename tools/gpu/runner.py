@@ -15,7 +15,9 @@ A job gets the time left before the deadline less a reserve for packing; at its 
 stopped (SIGTERM to its process group, SIGKILL 10 s later). Every job's results are packed
 into OUT/NAME.tgz: logs, series, diagnostics, metrics, figures and the last two field
 snapshots. A run stopped before its end also leaves OUT/NAME.ckpt.tgz, the run directory
-without field snapshots, which the next call resumes from when it lands in INBOX. Nothing but
+without field snapshots, which the next call resumes from when it lands in INBOX. An archive
+over 15 MB is sent in parts NAME.tgz.part00, .part01, ... (a file over 16 MiB does not come
+back; `cat NAME.tgz.part* > NAME.tgz` joins them, and INBOX takes the parts as they are). Nothing but
 the one job runs on the GPU at a time: two processes sharing it run ten times slower.
 Environment given to jobs: C (the carry), O (the output folder: files a cmd job leaves there come
 back), LD_LIBRARY_PATH, FFSI_SOURCE_DIR, PYTHON.
@@ -25,6 +27,7 @@ import glob
 import json
 import os
 import shlex
+import shutil
 import signal
 import subprocess
 import sys
@@ -76,6 +79,39 @@ def run_limited(argv, limit, logpath, env, shell=False):
             return "timeout"
 
 
+# A file over the limit on what comes back from the GPU machine (16 MiB) is left out there:
+# archives are sent as NAME.tgz.part00, .part01, ... of at most PART_BYTES each
+# (`cat NAME.tgz.part* > NAME.tgz` joins them; the inbox accepts either form).
+PART_BYTES = 15_000_000
+
+
+def split_large(path):
+    if os.path.getsize(path) <= PART_BYTES:
+        return
+    with open(path, "rb") as f:
+        k = 0
+        while True:
+            chunk = f.read(PART_BYTES)
+            if not chunk:
+                break
+            with open(f"{path}.part{k:02d}", "wb") as g:
+                g.write(chunk)
+            k += 1
+    os.remove(path)
+
+
+def joined_inbox(path):
+    """path itself, or path joined from its .partNN pieces when only those are there."""
+    parts = sorted(glob.glob(path + ".part[0-9][0-9]"))
+    if os.path.exists(path) or not parts:
+        return path
+    with open(path, "wb") as g:
+        for part in parts:
+            with open(part, "rb") as f:
+                shutil.copyfileobj(f, g)
+    return path
+
+
 def pack(name, rundir, out, finished):
     files = []
     for g in RESULT_GLOBS:
@@ -85,6 +121,7 @@ def pack(name, rundir, out, finished):
     with tarfile.open(os.path.join(out, f"{name}.tgz"), "w:gz") as t:
         for f in sorted(set(files + snaps)):
             t.add(f, arcname=os.path.join(name, os.path.relpath(f, rundir)))
+    split_large(os.path.join(out, f"{name}.tgz"))
     if finished or not os.path.exists(os.path.join(rundir, "checkpoint/manifest.json")):
         return
     # The checkpoint the manifest names, not the older one beside it (size: 16 MiB a file).
@@ -100,6 +137,7 @@ def pack(name, rundir, out, finished):
 
     with tarfile.open(os.path.join(out, f"{name}.ckpt.tgz"), "w:gz") as t:
         t.add(rundir, arcname=name, filter=wanted)
+    split_large(os.path.join(out, f"{name}.ckpt.tgz"))
 
 
 def main():
@@ -132,7 +170,7 @@ def main():
             rc = run_limited(rest, left, logpath, env, shell=True)
             log(f"{name}: rc={rc} in {time.time() - t0:.0f} s")
             continue
-        inbox = os.path.join(a.inbox, f"{name}.ckpt.tgz")
+        inbox = joined_inbox(os.path.join(a.inbox, f"{name}.ckpt.tgz"))
         if not os.path.exists(rundir) and os.path.exists(inbox):
             with tarfile.open(inbox) as t:
                 t.extractall(WORK)
