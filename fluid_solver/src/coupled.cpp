@@ -21,6 +21,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "ffsi/coupling/config.hpp"
@@ -382,7 +383,12 @@ class CoupledOutput {
  public:
   CoupledOutput(const std::string& out, const RestartSettings& restart, const Scene2& scene,
                 const FluidStepper<D>& s, double Lref, double Uref, double rho_f)
-      : scene_(scene), fields_(out, "fluid", D), Lref_(Lref), Uref_(Uref), rho_f_(rho_f) {
+      : scene_(scene),
+        fields_(out, "fluid", D),
+        out_(out),
+        Lref_(Lref),
+        Uref_(Uref),
+        rho_f_(rho_f) {
     series_ = series_writer(
         out + "/filament_series.csv",
         {{"t_star", "1"}, {"tip_x", "L"}, {"tip_y", "L"}, {"cd", "1"}, {"cl", "1"}, {"dt", "s"}},
@@ -436,7 +442,10 @@ class CoupledOutput {
                 pt.update, pt.loads, clock.wait_s, clock.busy_s, ws.step_min_gap,
                 double(ws.step_guard_hits), double(ws.step_crossings), viscous[0] / q,
                 viscous[1] / q});
-    if (cmd.write_output) write_fields(s, s.step(), s.time());
+    if (cmd.write_output) {
+      write_fields(s, s.step(), s.time());
+      write_wall_events(s, wall);
+    }
   }
 
   void every_50_steps(const FluidStepper<D>& s) {
@@ -451,6 +460,22 @@ class CoupledOutput {
     fields_.vector("velocity", &f.u[0][0]);
     fields_.scalar("density", f.rho.data());
     fields_.end();
+  }
+
+  // wall_events.csv, rewritten at every output: per interface particle (root to tip), its arc
+  // position and place, and the guard's corrections and crossings there since this process
+  // started (docs/filament.md, "Interface and output").
+  void write_wall_events(const FluidStepper<D>& s, const InterfaceNow& wall) const {
+    std::vector<long long> hits, crossings;
+    s.wall_event_counts(kInterface, hits, crossings);
+    std::ofstream f(out_ + "/wall_events.csv");
+    f << "particle [1],arc [L],x [L],y [L],guard_hits [1],crossings [1]\n";
+    double arc = 0;
+    for (std::size_t i = 0; i < hits.size(); ++i) {
+      if (i > 0) arc += double(norm(wall.x[i] - wall.x[i - 1]));
+      f << i << ',' << arc / Lref_ << ',' << wall.x[i][0] / Lref_ << ',' << wall.x[i][1] / Lref_
+        << ',' << hits[i] << ',' << crossings[i] << '\n';
+    }
   }
 
   void sample_turbulence(const FluidStepper<D>& s) {
@@ -468,6 +493,7 @@ class CoupledOutput {
   const Scene2& scene_;
   io::ParticleWriter fields_;
   std::unique_ptr<io::TimeSeriesWriter> series_, diag_, turb_;
+  std::string out_;
   double Lref_, Uref_, rho_f_;
 };
 

@@ -110,3 +110,41 @@ TEST(WallImpact, ColumnThroughATwoSidedWallLoadsItWithTwiceTheJoukowskyPressure)
   EXPECT_EQ(r.crossings, 0);
   EXPECT_GT(r.min_gap, 0.3);
 }
+
+// Where the guard acts: two lone particles (no column to build a pressure) shot at a two-sided
+// wall of 20 particles along y = 0, one onto the patch of wall particle 5 (it stops short of
+// the wall and is put back at 0.2 dx), one through the patch of wall particle 14 (a crossing,
+// put back on its own side). wall_event_counts must name those two wall particles and no other.
+TEST(WallEvents, TheGuardsCorrectionsAreCountedAtTheWallParticleThatMadeThem) {
+  auto P = impact_params();
+  P.delta = 0, P.shift_A = 0;
+  P.rho_lo = Real(0.01), P.rho_hi = Real(100);  // a lone particle's density is not the point here
+  FluidSolver<Cpu, 2> s(P);
+  FluidHost<2> f;
+  auto at = [&](double x, double y, double v) {
+    V<2> p, u = V<2>::zero();
+    p[0] = Real(x), p[1] = Real(y), u[1] = Real(v);
+    f.x.push_back(p), f.u.push_back(u), f.rho.push_back(P.rho0);
+  };
+  const double dx = P.dx;
+  const Real dt = Real(0.002);
+  at(5.5 * dx, 0.35 * dx, -0.25 * dx / 0.002);  // ends at 0.1 dx: put back at 0.2 dx
+  at(14.5 * dx, 0.3 * dx, -0.6 * dx / 0.002);   // ends at -0.3 dx: through the wall
+  s.set_fluid(f);
+  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
+  p1[0] = Real(20 * dx);
+  s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, true));
+  s.predict(dt);
+  s.correct(dt);
+  s.commit();
+  EXPECT_EQ(s.wall_stats().step_guard_hits, 2);
+  EXPECT_EQ(s.wall_stats().step_crossings, 1);
+  std::vector<long long> hits, crossings;
+  s.wall_event_counts("wall", hits, crossings);
+  ASSERT_EQ(hits.size(), 20u);
+  for (int m = 0; m < 20; ++m) {
+    EXPECT_EQ(hits[m], m == 5 || m == 14 ? 1 : 0) << "wall particle " << m;
+    EXPECT_EQ(crossings[m], m == 14 ? 1 : 0) << "wall particle " << m;
+  }
+  for (const auto& x : s.fluid_host().x) EXPECT_NEAR(double(x[1]), 0.2 * dx, 1e-6);
+}

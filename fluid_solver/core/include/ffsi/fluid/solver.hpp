@@ -130,6 +130,11 @@ class FluidSolver {
   std::vector<Vd> wall_viscous_loads(const std::string& name) const;
   bool compute_wall_loads = false;
   const WallStats& wall_stats() const { return wall_stats_; }
+  // Per particle of the set (its own order): the fluid particles the penetration guard corrected
+  // there, and of those the ones found across a two-sided wall, summed over the committed steps
+  // since this solver started (a restart starts them again): where the walls leak.
+  void wall_event_counts(const std::string& name, std::vector<long long>& hits,
+                         std::vector<long long>& crossings) const;
 
   // Eq. 5 on the linear field G.x at the current positions (cell-sorted order; re-sorts).
   void linear_field_gradient(const Vd& G, std::vector<Vd>& corrected, std::vector<Vd>& uncorrected);
@@ -196,7 +201,8 @@ class FluidSolver {
   Arr<Real> p_, vol_;  // pressure and volume of the current stage (PressureVolumeFn)
   Arr<std::uint32_t> id_, itmp_;
   Arr<std::uint8_t> kind_, ktmp_;
-  Arr<int> near_thin_, hits_, crossed_;
+  Arr<int> near_thin_, hits_, crossed_, last_wall_;
+  Arr<long long> wall_hits_, wall_crossings_;  // per wall particle, original order
   Arr<Real> gap_;
   Arr<std::uint32_t> ob_key_, ob_order_, ob_start_, ob_src_;
   // walls: original order (w*_) and cell-sorted copies (s*_)
@@ -221,6 +227,7 @@ class FluidSolver {
   } start_;
   void restore_step_start();
   void update_inflow_mean_pressure();
+  void count_wall_events();
 };
 
 }  // namespace ffsi::fluid

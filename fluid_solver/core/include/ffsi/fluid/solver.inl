@@ -95,6 +95,7 @@ void FluidSolver<Exec, D>::set_fluid(const FluidHost<D>& f) {
   hits_.resize(n_);
   gap_.resize(n_);
   crossed_.resize(n_);
+  last_wall_.resize(n_);
   std::vector<Vd> zero(n_, Vd::zero());
   acc_.upload(zero);
   grad_rho_.upload(zero);
@@ -361,7 +362,7 @@ std::size_t FluidSolver<Exec, D>::device_bytes() const {
   for (const auto* a :
        {&wx_, &wu_, &wn_, &sx_, &su_, &sn_, &force_s_, &fvis_s_, &accp_s_, &accm_s_})
     add(*a);
-  add(gap_), add(crossed_);
+  add(gap_), add(crossed_), add(last_wall_), add(wall_hits_), add(wall_crossings_);
   for (const auto* a : {&warea_, &wrp_, &wrm_, &sarea_, &srp_, &srm_}) add(*a);
   add(wflags_), add(sflags_);
   if (ke_) {
@@ -472,7 +473,7 @@ void FluidSolver<Exec, D>::correct(Real dt) {
   if (nw_ > 0) {
     parallel_for(Exec{}, n_,
                  GuardFn<D>{P_, grid_, wview(), kind_.data(), x0_.data(), x_.data(), u_.data(),
-                            hits_.data(), gap_.data(), crossed_.data()});
+                            hits_.data(), gap_.data(), crossed_.data(), last_wall_.data()});
     const long hits = static_cast<long>(reduce_sum(Exec{}, n_, detail::IntFn{hits_.data()}));
     guard_hits_ += hits;
     wall_stats_.step_guard_hits = hits;
@@ -510,9 +511,42 @@ void FluidSolver<Exec, D>::commit() {
                                ": field k or eps is not finite");
   }
   amax_ = std::sqrt(reduce_max(Exec{}, n_, Real(0), detail::Norm2Fn<D>{acc_.data()}));
+  count_wall_events();
   update_inflow_mean_pressure();
   time_ += last_dt_;
   ++step_;
+}
+
+// The guard's corrections of the committed step (the last corrector's: an implicit step's
+// earlier iterations leave none), added per wall particle. The wall sort and the fluid's cell
+// sort are still those of that corrector (a COMMIT's set_wall_state only marks the walls for
+// re-sorting at the next stage).
+template <class Exec, int D>
+void FluidSolver<Exec, D>::count_wall_events() {
+  if (nw_ == 0 || static_cast<int>(last_wall_.size()) != n_ || wall_stats_.step_guard_hits == 0)
+    return;
+  if (static_cast<int>(wall_hits_.size()) != nw_) {
+    wall_hits_.upload(std::vector<long long>(nw_, 0));
+    wall_crossings_.upload(std::vector<long long>(nw_, 0));
+  }
+  parallel_for(Exec{}, nw_,
+               WallEventsFn<D>{P_, grid_, fview(), wview(), wns_.order.data(), last_wall_.data(),
+                               crossed_.data(), wall_hits_.data(), wall_crossings_.data()});
+}
+
+template <class Exec, int D>
+void FluidSolver<Exec, D>::wall_event_counts(const std::string& name, std::vector<long long>& hits,
+                                             std::vector<long long>& crossings) const {
+  auto it = sets_.find(name);
+  if (it == sets_.end()) throw std::invalid_argument("no wall set named '" + name + "'");
+  hits.assign(it->second.second, 0);
+  crossings.assign(it->second.second, 0);
+  if (static_cast<int>(wall_hits_.size()) != nw_) return;
+  const auto h = wall_hits_.to_host(), c = wall_crossings_.to_host();
+  std::copy(h.begin() + it->second.first, h.begin() + it->second.first + it->second.second,
+            hits.begin());
+  std::copy(c.begin() + it->second.first, c.begin() + it->second.first + it->second.second,
+            crossings.begin());
 }
 
 // The non-reflecting inlet's p_mean relaxes towards the buffer's mean pressure on mean_time
@@ -587,6 +621,7 @@ void FluidSolver<Exec, D>::open_boundary_step() {
   hits_.resize(n_);
   gap_.resize(n_);
   crossed_.resize(n_);
+  last_wall_.resize(n_);
   if (ke_) {
     // k and eps travel with their particles (emitted copies take the crossing particle's); the
     // rest is per-stage scratch. The buffers' k and eps are not prescribed: k-eps with open

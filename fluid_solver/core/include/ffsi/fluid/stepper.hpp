@@ -31,6 +31,8 @@ class FluidStepper {
                           std::vector<V<D>>& accel_plus, std::vector<V<D>>& accel_minus) const = 0;
   virtual std::vector<V<D>> wall_viscous_loads(const std::string& name) const = 0;
   virtual WallStats wall_stats() const = 0;
+  virtual void wall_event_counts(const std::string& name, std::vector<long long>& hits,
+                                 std::vector<long long>& crossings) const = 0;
   virtual void set_compute_wall_loads(bool on) = 0;
   virtual void set_open_boundaries(const OpenBoundaries<D>& ob) = 0;
   virtual Real estimate_dt() const = 0;

@@ -30,6 +30,10 @@ class StepperImpl final : public FluidStepper<D> {
     return s_.wall_viscous_loads(name);
   }
   WallStats wall_stats() const override { return s_.wall_stats(); }
+  void wall_event_counts(const std::string& name, std::vector<long long>& hits,
+                         std::vector<long long>& crossings) const override {
+    s_.wall_event_counts(name, hits, crossings);
+  }
   void set_compute_wall_loads(bool on) override { s_.compute_wall_loads = on; }
   void set_open_boundaries(const OpenBoundaries<D>& ob) override { s_.set_open_boundaries(ob); }
   Real estimate_dt() const override { return s_.estimate_dt(); }

@@ -86,10 +86,11 @@ struct ShiftFn {
 // Penetration guard: a particle that ends a step closer than guard*dx to the wall patch it
 // lies over (or on its far side) is put back at guard*dx on its own side, and its normal
 // velocity relative to the wall, if inward, is removed. The side of a two-sided wall is the
-// one the particle started the step on (x0). Counts activations in `hits`; `gap` gets the
-// particle's smallest signed distance (in dx, before any correction) to a patch it lies over
+// one the particle started the step on (x0). Counts activations in `hits`; `gap` gets
+// the particle's smallest signed distance (in dx, before any correction) to a patch it lies over
 // (1e30 over none) and `crossed` whether it ended the step on the far side of a two-sided one:
-// the diagnostics of how close the fluid comes to a single-layer wall.
+// the diagnostics of how close the fluid comes to a single-layer wall. `last_wall` gets the
+// (cell-sorted) wall particle of the last correction, -1 for none: WallEventsFn counts them.
 template <int D>
 struct GuardFn {
   FluidParams<D> P;
@@ -101,15 +102,17 @@ struct GuardFn {
   int* hits;
   Real* gap;
   int* crossed;
+  int* last_wall;
   FFSI_INLINE void operator()(int a) const {
     hits[a] = 0;
     gap[a] = Real(1e30);
     crossed[a] = 0;
+    last_wall[a] = -1;
     if (kind[a] != kFluid) return;
     const Real dmin = P.guard * P.dx;
     V<D> xa = x[a], ua = u[a];
     const V<D> xa0 = x0[a];
-    int count = 0, across = 0;
+    int count = 0, across = 0, corrected_by = -1;
     Real nearest = Real(1e30);
     for_each_neighbor(
         grid, w.cell_start, w.x, xa, P.kernel().support(), [&](int m, const V<D>& am, Real) {
@@ -129,6 +132,7 @@ struct GuardFn {
           const Real un = side * dot(ua - w.u[m], n);
           if (un < Real(0)) ua -= (side * un) * n;
           ++count;
+          corrected_by = m;
         });
     if (count) {
       x[a] = grid.wrap(xa);
@@ -137,6 +141,36 @@ struct GuardFn {
     hits[a] = count;
     gap[a] = nearest < Real(1e29) ? nearest / P.dx : nearest;
     crossed[a] = across;
+    last_wall[a] = corrected_by;
+  }
+};
+
+// Where along the walls the guard acts: per wall particle m (cell-sorted; `order` maps it to
+// the set's own order), the fluid particles the guard corrected last at m in the committed
+// step, and of those the ones that had crossed a two-sided wall, added to per-particle totals
+// in the original order. A corrected particle lies within guard*dx of m's patch, well inside
+// the kernel support the neighbour search spans.
+template <int D>
+struct WallEventsFn {
+  FluidParams<D> P;
+  CellGrid<D, Real> grid;
+  FluidView<D> f;
+  WallView<D> w;
+  const std::uint32_t* order;
+  const int* last_wall;
+  const int* crossed;
+  long long* hits_total;
+  long long* crossings_total;
+  FFSI_INLINE void operator()(int m) const {
+    long long hits = 0, crossings = 0;
+    for_each_neighbor(grid, f.cell_start, f.x, w.x[m], P.kernel().support(),
+                      [&](int a, const V<D>&, Real) {
+                        if (last_wall[a] != m) return;
+                        ++hits;
+                        crossings += crossed[a];
+                      });
+    hits_total[order[m]] += hits;
+    crossings_total[order[m]] += crossings;
   }
 };
 
