@@ -189,108 +189,141 @@ ffsi::io::CheckpointManifest check_restart(const std::string& out, const ffsi::c
   return m;
 }
 
-}  // namespace
-
-int ffsi_run_main(int argc, char** argv) {
+// What the command line asks for.
+struct RunArgs {
   std::string case_path, out, backend = "cpu", restart_dir, fluid_command, structure_command;
   bool print_commands = false, ci = false;
   double resolution = 0;
+};
+
+// The parse either goes on (returns -1) or ends `ffsi run` with the status it returns.
+constexpr int kGoOn = -1;
+
+int parse_run_args(int argc, char** argv, RunArgs& a) {
   for (int i = 1; i < argc; ++i) {
-    std::string a = argv[i];
-    if ((a == "--out" || a == "--backend" || a == "--restart") && i + 1 < argc) {
-      (a == "--out" ? out : a == "--backend" ? backend : restart_dir) = argv[++i];
-    } else if ((a == "--fluid" || a == "--structure") && i + 1 < argc) {
-      (a == "--fluid" ? fluid_command : structure_command) = argv[++i];
-      if ((a == "--fluid" ? fluid_command : structure_command).empty()) {
-        std::fprintf(stderr, "ffsi run: %s needs a command\n", a.c_str());
+    std::string arg = argv[i];
+    if ((arg == "--out" || arg == "--backend" || arg == "--restart") && i + 1 < argc) {
+      (arg == "--out" ? a.out : arg == "--backend" ? a.backend : a.restart_dir) = argv[++i];
+    } else if ((arg == "--fluid" || arg == "--structure") && i + 1 < argc) {
+      std::string& command = arg == "--fluid" ? a.fluid_command : a.structure_command;
+      command = argv[++i];
+      if (command.empty()) {
+        std::fprintf(stderr, "ffsi run: %s needs a command\n", arg.c_str());
         return 2;
       }
-    } else if (a == "--help" || a == "-h") {
+    } else if (arg == "--help" || arg == "-h") {
       usage(stdout);
       return 0;
-    } else if (a == "--resolution" && i + 1 < argc) {
-      resolution = std::atof(argv[++i]);
-      if (!(resolution > 0)) {
+    } else if (arg == "--resolution" && i + 1 < argc) {
+      a.resolution = std::atof(argv[++i]);
+      if (!(a.resolution > 0)) {
         std::fprintf(stderr, "ffsi run: --resolution needs a positive number\n");
         return 2;
       }
-    } else if (a == "--ci") {
-      ci = true;
-    } else if (a == "--print-commands") {
-      print_commands = true;
-    } else if (case_path.empty() && !a.empty() && a[0] != '-' && a != "run") {
-      case_path = a;
-    } else if (a != "run") {
-      std::fprintf(stderr, "ffsi run: unknown or incomplete argument '%s'\n", a.c_str());
+    } else if (arg == "--ci") {
+      a.ci = true;
+    } else if (arg == "--print-commands") {
+      a.print_commands = true;
+    } else if (a.case_path.empty() && !arg.empty() && arg[0] != '-' && arg != "run") {
+      a.case_path = arg;
+    } else if (arg != "run") {
+      std::fprintf(stderr, "ffsi run: unknown or incomplete argument '%s'\n", arg.c_str());
       return 2;
     }
   }
-  if (case_path.empty()) {
+  if (a.case_path.empty()) {
     std::fprintf(stderr, "ffsi run: no case file given\n");
     usage(stderr);
     return 2;
   }
-  if (backend != "cpu" && backend != "cuda") {
-    std::fprintf(stderr, "ffsi run: --backend must be cpu or cuda, got '%s'\n", backend.c_str());
+  if (a.backend != "cpu" && a.backend != "cuda") {
+    std::fprintf(stderr, "ffsi run: --backend must be cpu or cuda, got '%s'\n", a.backend.c_str());
     return 2;
   }
-  ffsi::casefile::Case c;
+  return kGoOn;
+}
+
+// Loads the case with the command line's overrides.
+int load_run_case(const RunArgs& a, ffsi::casefile::Case& c) {
   try {
-    auto loaded = ffsi::casefile::load_case(case_path);
-    if (ci) loaded.apply_ci();
-    if (resolution > 0) loaded.override_resolution(resolution);
+    auto loaded = ffsi::casefile::load_case(a.case_path);
+    if (a.ci) loaded.apply_ci();
+    if (a.resolution > 0) loaded.override_resolution(a.resolution);
     c = loaded.get();
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ffsi run: %s\n", e.what());
     return 2;
   }
-  if (!restart_dir.empty()) {
-    if (!out.empty() && out != restart_dir) {
+  return kGoOn;
+}
+
+// Sets a.out to the absolute run directory (the restart's own one on --restart), created.
+int resolve_run_dir(RunArgs& a, const ffsi::casefile::Case& c) {
+  if (!a.restart_dir.empty()) {
+    if (!a.out.empty() && a.out != a.restart_dir) {
       std::fprintf(stderr, "ffsi run: --restart resumes in its own directory; drop --out\n");
       return 2;
     }
     struct stat st {};
-    if (stat(restart_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
-      std::fprintf(stderr, "ffsi run: --restart %s: no such run directory\n", restart_dir.c_str());
+    if (stat(a.restart_dir.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+      std::fprintf(stderr, "ffsi run: --restart %s: no such run directory\n",
+                   a.restart_dir.c_str());
       return 2;
     }
-    out = restart_dir;
+    a.out = a.restart_dir;
   }
-  if (out.empty()) out = "runs/" + c.name();
+  if (a.out.empty()) a.out = "runs/" + c.name();
   std::error_code mkdir_error;
-  std::filesystem::create_directories(out, mkdir_error);
+  std::filesystem::create_directories(a.out, mkdir_error);
   char abs[PATH_MAX];
-  if (!realpath(out.c_str(), abs)) {
-    std::fprintf(stderr, "ffsi run: cannot create output directory '%s'\n", out.c_str());
+  if (!realpath(a.out.c_str(), abs)) {
+    std::fprintf(stderr, "ffsi run: cannot create output directory '%s'\n", a.out.c_str());
     return 2;
   }
-  out = abs;
-  if (ci || resolution > 0) {
-    // All three processes read one resolved case, so they cannot disagree on the overrides.
-    std::string text;
-    google::protobuf::TextFormat::PrintToString(c, &text);
-    case_path = out + "/case.resolved.case";
-    std::ofstream(case_path) << "# " << case_path << ": written by ffsi run with"
-                             << (ci ? " --ci" : "")
-                             << (resolution > 0 ? " --resolution " + std::to_string(resolution)
-                                                : "")
+  a.out = abs;
+  return kGoOn;
+}
+
+// With --ci or --resolution, all three processes read one resolved case, so they cannot
+// disagree on the overrides: writes it and points a.case_path at it.
+void write_resolved_case(RunArgs& a, const ffsi::casefile::Case& c) {
+  if (!a.ci && !(a.resolution > 0)) return;
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(c, &text);
+  a.case_path = a.out + "/case.resolved.case";
+  std::ofstream(a.case_path) << "# " << a.case_path << ": written by ffsi run with"
+                             << (a.ci ? " --ci" : "")
+                             << (a.resolution > 0 ? " --resolution " + std::to_string(a.resolution)
+                                                  : "")
                              << "\n"
                              << text;
+}
+
+// On --restart: the checkpoint to resume from, refused with the reason when it cannot give a
+// consistent restart.
+int check_restart_dir(const RunArgs& a, const ffsi::casefile::Case& c,
+                      ffsi::io::CheckpointManifest& manifest) {
+  if (a.restart_dir.empty()) return kGoOn;
+  try {
+    manifest = check_restart(a.out, c);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "ffsi run: cannot restart: %s\n", e.what());
+    return 2;
   }
-  ffsi::io::CheckpointManifest manifest;
-  if (!restart_dir.empty()) {
-    try {
-      manifest = check_restart(out, c);
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "ffsi run: cannot restart: %s\n", e.what());
-      return 2;
-    }
-    std::fprintf(stderr, "ffsi run: restarting %s from step %lld (t = %.9g s)\n", out.c_str(),
-                 (long long)manifest.step, manifest.time);
-  }
+  std::fprintf(stderr, "ffsi run: restarting %s from step %lld (t = %.9g s)\n", a.out.c_str(),
+               (long long)manifest.step, manifest.time);
+  return kGoOn;
+}
+
+// The run id, the endpoints and the three processes' command lines.
+int make_launch_plan(const RunArgs& a, const ffsi::casefile::Case& c,
+                     const ffsi::io::CheckpointManifest& manifest, ffsi::driver::LaunchPlan& plan) {
+  plan.case_path = a.case_path;
+  plan.out = a.out;
+  const std::string& out = a.out;
   // A restart keeps the run id: every message and checkpoint of the run carries it.
   std::string run_id =
-      restart_dir.empty() ? env_or("FFSI_RUN_ID", c.coupling().run_id()) : manifest.run_id;
+      a.restart_dir.empty() ? env_or("FFSI_RUN_ID", c.coupling().run_id()) : manifest.run_id;
   if (run_id.empty())
     run_id = c.name() + "-" + std::to_string(time(nullptr)) + "-" + std::to_string(getpid());
   std::string endpoint = env_or("FFSI_COUPLING_ENDPOINT", "");
@@ -303,35 +336,36 @@ int ffsi_run_main(int argc, char** argv) {
   }
   if (endpoint.empty()) endpoint = ffsi::coupling::connect_endpoint(c);
   setenv("FFSI_COUPLING_ENDPOINT", endpoint.c_str(), 1);
-  std::string bind;
   try {
-    bind = ffsi::coupling::bind_endpoint(c);
+    plan.bind = ffsi::coupling::bind_endpoint(c);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "ffsi run: %s\n", e.what());
     return 2;
   }
+  plan.run_id = run_id;
+  plan.endpoint = endpoint;
   std::string dir = self_dir();
-  std::vector<Child> kids(3);
-  kids[0] = {"coupler",
-             env_or("FFSI_COUPLER_EXE", dir + "/ffsi-coupler"),
-             "",
-             out + "/coupler.log",
-             {case_path, "--out", out, "--bind", bind}};
-  kids[1] = {"fluid",
-             fluid_command.empty() ? env_or("FFSI_FLUID_EXE", dir + "/ffsi-fluid") : "",
-             fluid_command,
-             out + "/fluid.log",
-             {case_path, "--out", out + "/fluid", "--backend", backend}};
-  kids[2] = {"shell",
-             structure_command.empty() ? env_or("FFSI_SHELL_EXE", dir + "/ffsi-shell") : "",
-             structure_command,
-             out + "/shell.log",
-             {case_path, "--out", out + "/shell"}};
+  plan.kids.resize(3);
+  plan.kids[0] = {"coupler",
+                  env_or("FFSI_COUPLER_EXE", dir + "/ffsi-coupler"),
+                  "",
+                  out + "/coupler.log",
+                  {a.case_path, "--out", out, "--bind", plan.bind}};
+  plan.kids[1] = {"fluid",
+                  a.fluid_command.empty() ? env_or("FFSI_FLUID_EXE", dir + "/ffsi-fluid") : "",
+                  a.fluid_command,
+                  out + "/fluid.log",
+                  {a.case_path, "--out", out + "/fluid", "--backend", a.backend}};
+  plan.kids[2] = {"shell",
+                  a.structure_command.empty() ? env_or("FFSI_SHELL_EXE", dir + "/ffsi-shell") : "",
+                  a.structure_command,
+                  out + "/shell.log",
+                  {a.case_path, "--out", out + "/shell"}};
+  return kGoOn;
+}
 
-  if (print_commands)
-    return ffsi::driver::print_commands({case_path, out, run_id, endpoint, bind, kids}, c);
-  mkdir((out + "/fluid").c_str(), 0755);
-  mkdir((out + "/shell").c_str(), 0755);
+// Refuses to start when an executable to start directly is missing.
+int check_executables(const std::vector<Child>& kids) {
   for (auto& k : kids)
     if (k.command.empty() && access(k.exe.c_str(), X_OK) != 0) {
       std::fprintf(stderr, "ffsi run: %s executable '%s' not found (%s)\n", k.name.c_str(),
@@ -341,11 +375,18 @@ int ffsi_run_main(int argc, char** argv) {
                                        : "give --structure COMMAND or set FFSI_SHELL_EXE");
       return 2;
     }
+  return kGoOn;
+}
+
+// Starts the three processes, the coupler's stdout to a pipe whose read end goes to
+// progress_fd; Ctrl-C and SIGTERM are counted in g_interrupts from here on.
+int launch(ffsi::driver::LaunchPlan& plan, const ffsi::casefile::Case& c, bool restarting,
+           const ffsi::io::CheckpointManifest& manifest, int& progress_fd) {
+  auto& kids = plan.kids;
   std::vector<std::pair<std::string, std::string>> env{
-      {"FFSI_RUN_ID", run_id},
-      {"FFSI_COUPLING_ENDPOINT", endpoint},
-      {"FFSI_CHECKPOINT_DIR", out + "/checkpoint"}};
-  const bool restarting = !restart_dir.empty();
+      {"FFSI_RUN_ID", plan.run_id},
+      {"FFSI_COUPLING_ENDPOINT", plan.endpoint},
+      {"FFSI_CHECKPOINT_DIR", plan.out + "/checkpoint"}};
   if (restarting) env.push_back({"FFSI_RESTART_STEP", std::to_string(manifest.step)});
   int p[2];
   if (pipe(p) != 0) return 2;
@@ -358,160 +399,240 @@ int ffsi_run_main(int argc, char** argv) {
   spawn(kids[1], env, -1, restarting);
   spawn(kids[2], env, -1, restarting);
   std::fprintf(stderr, "ffsi run: %s, run id %s, %s, logs in %s\n", c.name().c_str(),
-               run_id.c_str(), endpoint.c_str(), out.c_str());
+               plan.run_id.c_str(), plan.endpoint.c_str(), plan.out.c_str());
+  progress_fd = p[0];
+  return kGoOn;
+}
 
-  using Clock = std::chrono::steady_clock;
-  const auto seconds_since = [](Clock::time_point t0) {
-    return std::chrono::duration<double>(Clock::now() - t0).count();
-  };
-  double end_time = c.end_time(), t = 0;
-  ffsi::io::ProgressLine progress("  ffsi run:", end_time);
-  long steps = 0;
-  std::string buf;
-  int forwarded = 0, failed = -1;
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Watches the running processes until all have exited: shows the coupler's progress, forwards
+// Ctrl-C, and after a failure stops the survivors that the coupler does not end.
+class Supervisor {
+ public:
+  Supervisor(std::vector<Child>& kids, const ffsi::casefile::Case& c, int progress_fd)
+      : kids_(kids),
+        c_(c),
+        progress_fd_(progress_fd),
+        progress_("  ffsi run:", c.end_time()),
+        stopped_(kids.size(), false) {}
+
+  void run() {
+    for (;;) {
+      forward_interrupts();
+      read_progress();
+      if (reap()) break;
+      if (failed_ >= 0 && !termed_) stop_survivors_when_due();
+      if (termed_ && !killed_ && seconds_since(term_at_) > kTermGrace) kill_survivors();
+    }
+    progress_.finish();
+  }
+
+  // The exit status of `ffsi run` once all have exited, with the summary and the reason.
+  int report() const;
+
+  long steps() const { return steps_; }
+  double time() const { return t_; }
+
+ private:
+  void forward_interrupts();
+  void read_progress();
+  bool reap();
+  void stop_survivors_when_due();
+  void kill_survivors();
+
+  std::vector<Child>& kids_;
+  const ffsi::casefile::Case& c_;
+  int progress_fd_;
+  ffsi::io::ProgressLine progress_;
+  long steps_ = 0;
+  double t_ = 0;
+  std::string buf_;
+  int forwarded_ = 0, failed_ = -1;
   // After the first failure: when the coupler ended (it tells the participants why), when the
   // survivors were sent SIGTERM, and which of them the launcher stopped.
-  Clock::time_point fail_at, coupler_end_at, term_at;
-  bool pipe_open = true, termed = false, killed = false;
-  std::vector<bool> stopped(kids.size(), false);
-  std::string coupler_reason_at_stop;  // the coupler's abort reason when the launcher stopped it
-  for (;;) {
-    if (g_interrupts > forwarded) {
-      // First Ctrl-C: clean stop at the coupler's next commit. Second: kill everything.
-      if (forwarded == 0) {
-        std::fprintf(stderr,
-                     "\nffsi run: stopping cleanly at the next step (Ctrl-C again to kill)\n");
-        kill(kids[0].pid, SIGINT);
-      } else {
-        for (auto& k : kids)
-          if (!k.done) kill(-k.pid, SIGKILL);
-      }
-      forwarded = g_interrupts;
-    }
-    struct pollfd pf {
-      p[0], POLLIN, 0
-    };
-    if (pipe_open && poll(&pf, 1, 200) > 0) {
-      char chunk[4096];
-      ssize_t n = read(p[0], chunk, sizeof chunk);
-      if (n <= 0) {
-        pipe_open = false;
-      } else {
-        buf.append(chunk, n);
-        size_t nl;
-        while ((nl = buf.find('\n')) != std::string::npos) {
-          std::string line = buf.substr(0, nl);
-          buf.erase(0, nl + 1);
-          long s;
-          double tt;
-          if (std::sscanf(line.c_str(), "progress step=%ld t=%lf", &s, &tt) == 2) {
-            steps = s, t = tt;
-            progress.update(steps, t);
-          }
-        }
-      }
-    } else if (!pipe_open) {
-      usleep(100000);
-    }
-    bool all = true;
-    for (size_t i = 0; i < kids.size(); ++i) {
-      auto& k = kids[i];
-      if (k.done) continue;
-      int st;
-      if (waitpid(k.pid, &st, WNOHANG) == k.pid) {
-        k.done = true;
-        k.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-        if (i == 0) coupler_end_at = Clock::now();
-        if (stopped[i])
-          // The process's own log says nothing of why it ended: say it there too (written once
-          // it has exited, so that its own last writes cannot overwrite it).
-          std::ofstream(k.log, std::ios::app)
-              << "ffsi run: stopped " << k.name << " (exit " << k.status << ") because "
-              << kids[failed].name << " exited with status " << kids[failed].status
-              << " before the run ended\n";
-        if (k.status != 0 && !(i == 0 && k.status == 130) && failed < 0) {
-          failed = int(i);
-          fail_at = Clock::now();
-          progress.finish();
-          std::fprintf(stderr, "ffsi run: %s exited with status %d: %s\n", k.name.c_str(), k.status,
-                       last_line(k.log).c_str());
-        }
-      }
-      all = all && k.done;
-    }
-    if (all) break;
-    if (failed >= 0 && !termed) {
-      // A participant failed and the coupler is still running 2 s later: the coupler did not end
-      // the run (it does so at once when it refused the participant), so it does not know, e.g.
-      // of a participant that died before its Handshake, which the coupler would only notice
-      // at the connect timeout (in a run, at the heartbeat limit). The launcher ends the run.
-      // Once the coupler has ended, it has told the participants why: they get the heartbeat
-      // limit + 5 s (the connect timeout + 5 s before the first step, when one may still be
-      // starting) to read it and exit.
-      const bool coupler_running = !kids[0].done;
-      const double told_grace =
-          (steps == 0 ? c.coupling().connect_timeout() : c.coupling().heartbeat_timeout()) + 5;
-      const bool due = coupler_running ? seconds_since(fail_at) > kCouplerGrace
-                                       : seconds_since(coupler_end_at) > told_grace;
-      if (due) {
-        std::string names;
-        for (size_t i = 0; i < kids.size(); ++i)
-          if (!kids[i].done) {
-            names += (names.empty() ? "" : ", ") + kids[i].name;
-            kill(-kids[i].pid, SIGTERM);
-            stopped[i] = true;
-          }
-        if (coupler_running)
-          std::fprintf(stderr,
-                       "ffsi run: %s exited with status %d and the coupler did not end the run "
-                       "within %.0f s: stopping %s\n",
-                       kids[failed].name.c_str(), kids[failed].status, kCouplerGrace,
-                       names.c_str());
-        else
-          std::fprintf(stderr,
-                       "ffsi run: %s still running %.0f s after the coupler ended: stopping it\n",
-                       names.c_str(), told_grace);
-        termed = true;
-        term_at = Clock::now();
-        if (coupler_running) coupler_reason_at_stop = abort_reason(kids[0].log);
-      }
-    }
-    if (termed && !killed && seconds_since(term_at) > kTermGrace) {
-      for (auto& k : kids)
-        if (!k.done) {
-          std::fprintf(stderr, "ffsi run: %s still running %.0f s after SIGTERM, killing it\n",
-                       k.name.c_str(), kTermGrace);
-          kill(-k.pid, SIGKILL);
-        }
-      killed = true;
-    }
+  Clock::time_point fail_at_, coupler_end_at_, term_at_;
+  bool pipe_open_ = true, termed_ = false, killed_ = false;
+  std::vector<bool> stopped_;
+  std::string coupler_reason_at_stop_;  // the coupler's abort reason when the launcher stopped it
+};
+
+void Supervisor::forward_interrupts() {
+  if (g_interrupts <= forwarded_) return;
+  // First Ctrl-C: clean stop at the coupler's next commit. Second: kill everything.
+  if (forwarded_ == 0) {
+    std::fprintf(stderr, "\nffsi run: stopping cleanly at the next step (Ctrl-C again to kill)\n");
+    kill(kids_[0].pid, SIGINT);
+  } else {
+    for (auto& k : kids_)
+      if (!k.done) kill(-k.pid, SIGKILL);
   }
-  progress.finish();
-  for (auto& k : kids)
-    if (k.status != 0 && !(&k == &kids[0] && k.status == 130))
+  forwarded_ = g_interrupts;
+}
+
+// Waits up to 200 ms for the coupler's "progress step=N t=T" lines.
+void Supervisor::read_progress() {
+  struct pollfd pf {
+    progress_fd_, POLLIN, 0
+  };
+  if (pipe_open_ && poll(&pf, 1, 200) > 0) {
+    char chunk[4096];
+    ssize_t n = read(progress_fd_, chunk, sizeof chunk);
+    if (n <= 0) {
+      pipe_open_ = false;
+      return;
+    }
+    buf_.append(chunk, n);
+    size_t nl;
+    while ((nl = buf_.find('\n')) != std::string::npos) {
+      std::string line = buf_.substr(0, nl);
+      buf_.erase(0, nl + 1);
+      long s;
+      double tt;
+      if (std::sscanf(line.c_str(), "progress step=%ld t=%lf", &s, &tt) == 2) {
+        steps_ = s, t_ = tt;
+        progress_.update(steps_, t_);
+      }
+    }
+  } else if (!pipe_open_) {
+    usleep(100000);
+  }
+}
+
+// Collects the processes that exited; true once all have.
+bool Supervisor::reap() {
+  bool all = true;
+  for (size_t i = 0; i < kids_.size(); ++i) {
+    auto& k = kids_[i];
+    if (k.done) continue;
+    int st;
+    if (waitpid(k.pid, &st, WNOHANG) == k.pid) {
+      k.done = true;
+      k.status = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+      if (i == 0) coupler_end_at_ = Clock::now();
+      if (stopped_[i])
+        // The process's own log says nothing of why it ended: say it there too (written once
+        // it has exited, so that its own last writes cannot overwrite it).
+        std::ofstream(k.log, std::ios::app)
+            << "ffsi run: stopped " << k.name << " (exit " << k.status << ") because "
+            << kids_[failed_].name << " exited with status " << kids_[failed_].status
+            << " before the run ended\n";
+      if (k.status != 0 && !(i == 0 && k.status == 130) && failed_ < 0) {
+        failed_ = int(i);
+        fail_at_ = Clock::now();
+        progress_.finish();
+        std::fprintf(stderr, "ffsi run: %s exited with status %d: %s\n", k.name.c_str(), k.status,
+                     last_line(k.log).c_str());
+      }
+    }
+    all = all && k.done;
+  }
+  return all;
+}
+
+// A participant failed and the coupler is still running 2 s later: the coupler did not end
+// the run (it does so at once when it refused the participant), so it does not know, e.g.
+// of a participant that died before its Handshake, which the coupler would only notice
+// at the connect timeout (in a run, at the heartbeat limit). The launcher ends the run.
+// Once the coupler has ended, it has told the participants why: they get the heartbeat
+// limit + 5 s (the connect timeout + 5 s before the first step, when one may still be
+// starting) to read it and exit.
+void Supervisor::stop_survivors_when_due() {
+  const bool coupler_running = !kids_[0].done;
+  const double told_grace =
+      (steps_ == 0 ? c_.coupling().connect_timeout() : c_.coupling().heartbeat_timeout()) + 5;
+  const bool due = coupler_running ? seconds_since(fail_at_) > kCouplerGrace
+                                   : seconds_since(coupler_end_at_) > told_grace;
+  if (!due) return;
+  std::string names;
+  for (size_t i = 0; i < kids_.size(); ++i)
+    if (!kids_[i].done) {
+      names += (names.empty() ? "" : ", ") + kids_[i].name;
+      kill(-kids_[i].pid, SIGTERM);
+      stopped_[i] = true;
+    }
+  if (coupler_running)
+    std::fprintf(stderr,
+                 "ffsi run: %s exited with status %d and the coupler did not end the run "
+                 "within %.0f s: stopping %s\n",
+                 kids_[failed_].name.c_str(), kids_[failed_].status, kCouplerGrace, names.c_str());
+  else
+    std::fprintf(stderr, "ffsi run: %s still running %.0f s after the coupler ended: stopping it\n",
+                 names.c_str(), told_grace);
+  termed_ = true;
+  term_at_ = Clock::now();
+  if (coupler_running) coupler_reason_at_stop_ = abort_reason(kids_[0].log);
+}
+
+void Supervisor::kill_survivors() {
+  for (auto& k : kids_)
+    if (!k.done) {
+      std::fprintf(stderr, "ffsi run: %s still running %.0f s after SIGTERM, killing it\n",
+                   k.name.c_str(), kTermGrace);
+      kill(-k.pid, SIGKILL);
+    }
+  killed_ = true;
+}
+
+int Supervisor::report() const {
+  for (auto& k : kids_)
+    if (k.status != 0 && !(&k == &kids_[0] && k.status == 130))
       std::fprintf(stderr, "ffsi run: %s: exit %d (log %s)\n", k.name.c_str(), k.status,
                    k.log.c_str());
-  std::fprintf(stderr, "ffsi run: exit status: coupler %d, fluid %d, shell %d\n", kids[0].status,
-               kids[1].status, kids[2].status);
-  if (g_interrupts && failed < 0) return 130;
-  const int coupler_status = kids[0].status;
-  if (failed > 0)
+  std::fprintf(stderr, "ffsi run: exit status: coupler %d, fluid %d, shell %d\n", kids_[0].status,
+               kids_[1].status, kids_[2].status);
+  if (g_interrupts && failed_ < 0) return 130;
+  const int coupler_status = kids_[0].status;
+  if (failed_ > 0)
     // A participant failed first: its last words are the cause (it died on its own) or repeat
     // the coupler's reason (it was refused).
-    std::fprintf(stderr, "ffsi run: first to fail: %s (status %d): %s\n", kids[failed].name.c_str(),
-                 kids[failed].status, last_line(kids[failed].log).c_str());
+    std::fprintf(stderr, "ffsi run: first to fail: %s (status %d): %s\n",
+                 kids_[failed_].name.c_str(), kids_[failed_].status,
+                 last_line(kids_[failed_].log).c_str());
   // The coupler's reason is the cause unless the launcher had to stop it before it gave one:
   // then the coupler's later words are a consequence (e.g. the stopped fluid's "silence").
   if ((coupler_status == 3 || coupler_status == 4) &&
-      (!stopped[0] || !coupler_reason_at_stop.empty())) {
-    std::fprintf(stderr, "ffsi run: run aborted: %s\n", abort_reason(kids[0].log).c_str());
+      (!stopped_[0] || !coupler_reason_at_stop_.empty())) {
+    std::fprintf(stderr, "ffsi run: run aborted: %s\n", abort_reason(kids_[0].log).c_str());
     return coupler_status;
   }
-  if (stopped[0])
+  if (stopped_[0])
     std::fprintf(stderr, "ffsi run: the launcher ended the run: %s exited with status %d\n",
-                 kids[failed].name.c_str(), kids[failed].status);
-  if (failed >= 0) return 1;
+                 kids_[failed_].name.c_str(), kids_[failed_].status);
+  if (failed_ >= 0) return 1;
   if (g_interrupts) return 130;
-  std::fprintf(stderr, "ffsi run: done, %ld steps to t = %.6g s\n", steps, t);
-  return postprocess(c, out);
+  return kGoOn;
+}
+
+}  // namespace
+
+int ffsi_run_main(int argc, char** argv) {
+  RunArgs args;
+  ffsi::casefile::Case c;
+  ffsi::io::CheckpointManifest manifest;
+  int status = parse_run_args(argc, argv, args);
+  if (status == kGoOn) status = load_run_case(args, c);
+  if (status == kGoOn) status = resolve_run_dir(args, c);
+  if (status != kGoOn) return status;
+  write_resolved_case(args, c);
+  if ((status = check_restart_dir(args, c, manifest)) != kGoOn) return status;
+  ffsi::driver::LaunchPlan plan;
+  if ((status = make_launch_plan(args, c, manifest, plan)) != kGoOn) return status;
+  if (args.print_commands) return ffsi::driver::print_commands(plan, c);
+  mkdir((args.out + "/fluid").c_str(), 0755);
+  mkdir((args.out + "/shell").c_str(), 0755);
+  if ((status = check_executables(plan.kids)) != kGoOn) return status;
+  int progress_fd = -1;
+  const bool restarting = !args.restart_dir.empty();
+  if ((status = launch(plan, c, restarting, manifest, progress_fd)) != kGoOn) return status;
+  Supervisor supervisor(plan.kids, c, progress_fd);
+  supervisor.run();
+  if ((status = supervisor.report()) != kGoOn) return status;
+  std::fprintf(stderr, "ffsi run: done, %ld steps to t = %.6g s\n", supervisor.steps(),
+               supervisor.time());
+  return postprocess(c, args.out);
 }
