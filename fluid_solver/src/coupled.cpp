@@ -21,12 +21,13 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <memory>
+#include <sstream>
 
 #include "ffsi/coupling/config.hpp"
 #include "ffsi/coupling/participant.hpp"
 #include "ffsi/fluid/stepper.hpp"
+#include "ffsi/io/atomic_file.hpp"
 #include "ffsi/io/checkpoint.hpp"
 #include "ffsi/io/particle_writer.hpp"
 #include "ffsi/io/time_series.hpp"
@@ -468,7 +469,7 @@ class CoupledOutput {
   void write_wall_events(const FluidStepper<D>& s, const InterfaceNow& wall) const {
     std::vector<long long> hits, crossings;
     s.wall_event_counts(kInterface, hits, crossings);
-    std::ofstream f(out_ + "/wall_events.csv");
+    std::ostringstream f;
     f << "particle [1],arc [L],x [L],y [L],guard_hits [1],crossings [1]\n";
     double arc = 0;
     for (std::size_t i = 0; i < hits.size(); ++i) {
@@ -476,6 +477,8 @@ class CoupledOutput {
       f << i << ',' << arc / Lref_ << ',' << wall.x[i][0] / Lref_ << ',' << wall.x[i][1] / Lref_
         << ',' << hits[i] << ',' << crossings[i] << '\n';
     }
+    // Whole or not at all: a run stopped mid-write keeps the previous output's table.
+    io::write_file_atomic(out_ + "/wall_events.csv", f.str());
   }
 
   void sample_turbulence(const FluidStepper<D>& s) {
