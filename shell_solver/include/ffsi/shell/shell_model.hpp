@@ -149,6 +149,20 @@ class ShellModel {
   std::pair<double, double> hourglass_stiffness() const;
   void build_neighbors();
   void compute_rates(State& s);
+  // The steps of compute_rates, in order; nrm holds every particle's director.
+  void compute_deformation_gradients(const State& s, const std::vector<Vec>& nrm);
+  void compute_stress_resultants(const State& s, const std::vector<Vec>& nrm, double k_x,
+                                 double k_n);
+  void compute_internal_accelerations(const State& s, const std::vector<Vec>& nrm, double k_x,
+                                      double k_n, double inertia, std::vector<Vec>& acc_int,
+                                      std::vector<VecR>& gen) const;
+  // 3D only: in 2D the offset moment acts on the rotation directly (add_point_loads).
+  void add_point_load_director_forces(const State& s, const std::vector<Vec>& nrm, double inertia,
+                                      std::vector<VecR>& gen) const;
+  // External loads and damping, and the rotation metric that turns gen into alpha.
+  void set_accelerations(State& s, const std::vector<Vec>& nrm, const std::vector<Vec>& acc_int,
+                         const std::vector<VecR>& gen) const;
+  void add_point_loads(State& s, double inertia) const;
   void apply_constraints(State& s) const;
   Vec support_velocity(double t) const;  // of kPrescribed particles
 

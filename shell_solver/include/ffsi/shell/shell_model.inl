@@ -188,22 +188,9 @@ void ShellModel<Dim>::compute_rates(State& s) {
   // Supported (and extrapolated ghost) particles first take their imposed values, so a state
   // edited from outside (initial conditions) is consistent before its rates are computed.
   apply_constraints(s);
-  Fm_.resize(n), Fn_.resize(n), NB_.resize(n), MB_.resize(n), Nz_.resize(n);
-  energy_density_.resize(n), max_stress_.resize(n);
   std::vector<Vec> nrm(n);
   for (int i = 0; i < n; ++i) nrm[i] = normal_of(i, s.rot[i]);
-  const double d = s_.thickness, rho = s_.density;
-#pragma omp parallel for schedule(static) if (n > 4000)
-  for (int i = 0; i < n; ++i) {
-    Mat Fm = Mat::Zero(), Fn = Mat::Zero();
-    for (const Neighbor& q : nbr_[i]) {
-      Fm += (s.x[q.j] - s.x[i]) * q.Bgrad.transpose() * s_.area[q.j];
-      Fn += (nrm[q.j] - nrm[i]) * q.Bgrad.transpose() * s_.area[q.j];
-    }
-    Fm.col(Dim - 1) = nrm[i];
-    Fm_[i] = Fm, Fn_[i] = Fn;
-  }
-  const double inertia = rho * d * d * d / 12.0 * s_.rotational_inertia_scale;
+  compute_deformation_gradients(s, nrm);
   // Hourglass control as a penalty energy (so the force is its exact negative gradient and
   // the scheme stays conservative):
   //   E_hg = sum_i sum_{j in N(i)} 1/4 k V_i V_j W_ij / r_ij^2 |jx_ij|^2  (+ the same in n),
@@ -218,11 +205,51 @@ void ShellModel<Dim>::compute_rates(State& s) {
   // The legacy PAIRWISE form (the default until the static cases are re-tuned, see
   // docs/validation.md) applies the direct term only, with the director penalty G/rho per
   // unit area: no energy, non-symmetric stiffness.
-  const bool variational = s_.hourglass_variational;
+  //
   // VARIATIONAL: k_x = f G d (a stiffness per area), the director jump weighted like a position
   // jump at the kernel scale h (k_n = k_x h^2). PAIRWISE keeps its historical coefficients
   // (f G / rho for both, numerically, whatever the units) so the tuned cases do not move.
   const auto [k_x, k_n] = hourglass_stiffness();
+  compute_stress_resultants(s, nrm, k_x, k_n);
+  const double d = s_.thickness;
+  const double inertia = s_.density * d * d * d / 12.0 * s_.rotational_inertia_scale;
+  // Internal accelerations and generalized rotational accelerations (before the rotation
+  // metric) of every particle.
+  std::vector<Vec> acc_int(n);
+  std::vector<VecR> gen(n);
+  compute_internal_accelerations(s, nrm, k_x, k_n, inertia, acc_int, gen);
+  if constexpr (Dim == 3) add_point_load_director_forces(s, nrm, inertia, gen);
+  set_accelerations(s, nrm, acc_int, gen);
+  add_point_loads(s, inertia);
+  apply_constraints(s);
+}
+
+template <int Dim>
+void ShellModel<Dim>::compute_deformation_gradients(const State& s, const std::vector<Vec>& nrm) {
+  const int n = size();
+  Fm_.resize(n), Fn_.resize(n);
+#pragma omp parallel for schedule(static) if (n > 4000)
+  for (int i = 0; i < n; ++i) {
+    Mat Fm = Mat::Zero(), Fn = Mat::Zero();
+    for (const Neighbor& q : nbr_[i]) {
+      Fm += (s.x[q.j] - s.x[i]) * q.Bgrad.transpose() * s_.area[q.j];
+      Fn += (nrm[q.j] - nrm[i]) * q.Bgrad.transpose() * s_.area[q.j];
+    }
+    Fm.col(Dim - 1) = nrm[i];
+    Fm_[i] = Fm, Fn_[i] = Fn;
+  }
+}
+
+template <int Dim>
+void ShellModel<Dim>::compute_stress_resultants(const State& s, const std::vector<Vec>& nrm,
+                                                double k_x, double k_n) {
+  const int n = size();
+  NB_.resize(n), MB_.resize(n), Nz_.resize(n);
+  energy_density_.resize(n), max_stress_.resize(n);
+  const double d = s_.thickness;
+  // Only the VARIATIONAL form folds the hourglass energy's dependence through F_i, F_j into the
+  // resultants (see compute_rates).
+  const bool variational = s_.hourglass_variational;
   hg_energy_.assign(n, 0.0);
 #pragma omp parallel for schedule(static) if (n > 4000)
   for (int i = 0; i < n; ++i) {
@@ -252,10 +279,15 @@ void ShellModel<Dim>::compute_rates(State& s) {
     MB_[i] = r.M * BQ_[i];
     Nz_[i] = r.N.col(Dim - 1);
   }
-  // Internal accelerations and generalized rotational accelerations (before the rotation
-  // metric) of every particle.
-  std::vector<Vec> acc_int(n);
-  std::vector<VecR> gen(n);
+}
+
+template <int Dim>
+void ShellModel<Dim>::compute_internal_accelerations(const State& s, const std::vector<Vec>& nrm,
+                                                     double k_x, double k_n, double inertia,
+                                                     std::vector<Vec>& acc_int,
+                                                     std::vector<VecR>& gen) const {
+  const int n = size();
+  const double d = s_.thickness, rho = s_.density;
 #pragma omp parallel for schedule(static) if (n > 4000)
   for (int i = 0; i < n; ++i) {
     Vec acc = Vec::Zero(), nacc = Vec::Zero();
@@ -288,21 +320,31 @@ void ShellModel<Dim>::compute_rates(State& s) {
       gen[i] << nacc.dot(n_th), nacc.dot(n_ph);
     }
   }
-  if constexpr (Dim == 3) {
-    // Point loads' offset moments M = arm x F (arm deformed with the particle, F_m Q0 offset).
-    // Their virtual work M . (n x dn) = (M x n) . dn makes M x n a force on the director;
-    // the drilling part (M along n) has no degree of freedom to act on and is dropped.
-    for (size_t k = 0; k < pl_index_.size(); ++k) {
-      const int i = pl_index_[k];
-      const Vec arm = Fm_[i] * Q0_[i] * pl_offset_[k];
-      const Vec fn = arm.cross(pl_force_[k]).cross(nrm[i]) / (inertia * s_.area[i]);
-      const double th = s.rot[i](0), ph = s.rot[i](1), cp = std::cos(ph), sp = std::sin(ph);
-      const Vec n_th = Q0_[i].transpose() * Vec(0, -std::cos(th) * cp, -std::sin(th) * cp);
-      const Vec n_ph = Q0_[i].transpose() * Vec(cp, std::sin(th) * sp, -std::cos(th) * sp);
-      gen[i] += VecR(fn.dot(n_th), fn.dot(n_ph));
-    }
+}
+
+template <int Dim>
+void ShellModel<Dim>::add_point_load_director_forces(const State& s, const std::vector<Vec>& nrm,
+                                                     double inertia, std::vector<VecR>& gen) const {
+  // Point loads' offset moments M = arm x F (arm deformed with the particle, F_m Q0 offset).
+  // Their virtual work M . (n x dn) = (M x n) . dn makes M x n a force on the director;
+  // the drilling part (M along n) has no degree of freedom to act on and is dropped.
+  for (size_t k = 0; k < pl_index_.size(); ++k) {
+    const int i = pl_index_[k];
+    const Vec arm = Fm_[i] * Q0_[i] * pl_offset_[k];
+    const Vec fn = arm.cross(pl_force_[k]).cross(nrm[i]) / (inertia * s_.area[i]);
+    const double th = s.rot[i](0), ph = s.rot[i](1), cp = std::cos(ph), sp = std::sin(ph);
+    const Vec n_th = Q0_[i].transpose() * Vec(0, -std::cos(th) * cp, -std::sin(th) * cp);
+    const Vec n_ph = Q0_[i].transpose() * Vec(cp, std::sin(th) * sp, -std::cos(th) * sp);
+    gen[i] += VecR(fn.dot(n_th), fn.dot(n_ph));
   }
-  for (int i = 0; i < n; ++i) {
+}
+
+template <int Dim>
+void ShellModel<Dim>::set_accelerations(State& s, const std::vector<Vec>& nrm,
+                                        const std::vector<Vec>& acc_int,
+                                        const std::vector<VecR>& gen) const {
+  const double d = s_.thickness, rho = s_.density;
+  for (int i = 0; i < size(); ++i) {
     Vec acc = acc_int[i] + f_ext_[i] / (rho * d) + s_.gravity;
     if (pressure_ != 0) acc -= pressure_ * nrm[i] / (rho * d);
     if (s_.damping_time > 0) acc -= s.v[i] / s_.damping_time;
@@ -320,6 +362,11 @@ void ShellModel<Dim>::compute_rates(State& s) {
     if (s_.damping_time > 0) al -= s.omega[i] / s_.damping_time;
     s.alpha[i] = al;
   }
+}
+
+template <int Dim>
+void ShellModel<Dim>::add_point_loads(State& s, double inertia) const {
+  const double d = s_.thickness, rho = s_.density;
   for (size_t k = 0; k < pl_index_.size(); ++k) {
     const int i = pl_index_[k];
     const double m = rho * d * s_.area[i];
@@ -332,7 +379,6 @@ void ShellModel<Dim>::compute_rates(State& s) {
       s.alpha[i](0) += moment / (inertia * s_.area[i]);
     }
   }
-  apply_constraints(s);
 }
 
 template <int Dim>
