@@ -154,9 +154,8 @@ void add_open_boundary_particles(const casefile::LoadedCase& loaded, Scene2& s, 
   s.fluid = std::move(out);
 }
 
-}  // namespace
-
-Scene2 build_scene(const casefile::LoadedCase& loaded) {
+// What the fluid solver needs of any case before it reads the fluid section.
+void check_fluid_case(const casefile::LoadedCase& loaded) {
   const auto& c = loaded.get();
   if (!c.has_fluid()) loaded.fail(c, "fluid", "the case has no fluid section");
   const auto& F = c.fluid();
@@ -165,7 +164,13 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
   if (!c.has_resolution()) loaded.fail(c, "resolution", "required by the fluid solver");
   if (!c.has_end_time() && F.analysis() != casefile::FluidSection::WALL_GRADIENT)
     loaded.fail(c, "end_time", "required by the fluid solver");
-  Scene2 s;
+}
+
+// Density, spacing, smoothing length, viscosity and the equation of state, whose sound speed
+// must keep the flow weakly compressible.
+void set_fluid_properties(const casefile::LoadedCase& loaded, Scene2& s) {
+  const auto& c = loaded.get();
+  const auto& F = c.fluid();
   auto& P = s.params;
   P.rho0 = F.density();
   P.dx = F.reference_length() / c.resolution();
@@ -187,6 +192,11 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
                  "ffsi-fluid: WARNING: Mach number U/c = %g > 0.1 accepted (allow_high_mach)\n",
                  s.mach);
   }
+}
+
+// The scheme's switches and coefficients.
+void set_scheme_options(const casefile::LoadedCase& loaded, FluidParams<2>& P) {
+  const auto& F = loaded.get().fluid();
   P.cfl = F.cfl();
   P.delta = F.delta_sph();
   P.shift_A = F.shifting();
@@ -201,12 +211,22 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
       F.pressure_form() == casefile::FluidSection::SYMMETRIC         ? PressureForm::kSymmetric
       : F.pressure_form() == casefile::FluidSection::TENSILE_CONTROL ? PressureForm::kTensileControl
                                                                      : PressureForm::kDifference;
+}
+
+// Gravity on the fluid and the resistance term that balances it.
+void set_body_force(const casefile::LoadedCase& loaded, FluidParams<2>& P) {
+  const auto& c = loaded.get();
+  const auto& F = c.fluid();
   if (!F.apply_gravity() && F.has_resistance_velocity())
     loaded.fail(F, "apply_gravity",
                 "apply_gravity: false leaves the resistance term (resistance_velocity) without "
                 "the gravity that balances it");
   if (c.gravity_size() >= 2 && F.apply_gravity()) P.g = vec2(c.gravity());
   if (F.has_resistance_velocity()) P.resist = norm(P.g) / F.resistance_velocity();
+}
+
+void set_domain(const casefile::LoadedCase& loaded, FluidParams<2>& P) {
+  const auto& F = loaded.get().fluid();
   if (F.domain_lo_size() != 2 || F.domain_hi_size() != 2)
     loaded.fail(F, "domain_lo", "domain_lo and domain_hi need 2 values each");
   P.lo = vec2(F.domain_lo());
@@ -216,6 +236,10 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
       loaded.fail(F, "domain_hi", "domain_hi must exceed domain_lo on every axis");
     P.periodic[a] = a < F.periodic_size() && F.periodic(a);
   }
+}
+
+void check_neighbor_count(const casefile::LoadedCase& loaded, Scene2& s) {
+  const auto& F = loaded.get().fluid();
   // Neighbours in a full support on the lattice: too few is bad input (min_neighbors).
   const double r = 3 * F.h_over_dx();
   s.neighbors = M_PI * r * r - 1;
@@ -223,50 +247,58 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
     loaded.fail(
         F, "h_over_dx",
         "only ~" + std::to_string(int(s.neighbors)) + " neighbours, fewer than min_neighbors");
+}
 
-  // Open boundaries (validated before any particle is placed).
+void add_inflow(const casefile::LoadedCase& loaded, Scene2& s) {
+  const auto& in = loaded.get().fluid().inflow();
+  auto b =
+      open_boundary(loaded, in, OpenType::kInflow, in.axis(), in.face(), in.layers(), s.params);
+  b.speed = Real(in.velocity());
+  b.ramp = Real(in.ramp_time());
+  b.profile =
+      in.profile() == FS::Inflow::PARABOLIC ? InflowProfile::kParabolic : InflowProfile::kUniform;
+  b.density = extrapolation(in.density());
+  b.mean_time = Real(in.non_reflecting_time());
+  if (b.mean_time > 0 && in.density() == FS::REFERENCE)
+    loaded.fail(in, "non_reflecting_time",
+                "a non-reflecting inlet needs the buffer's pressure: density REFERENCE fixes it");
+  s.open.b[s.open.count++] = b;
+}
+
+void add_outflow(const casefile::LoadedCase& loaded, Scene2& s) {
+  const auto& F = loaded.get().fluid();
+  const auto& P = s.params;
+  const auto& out = F.outflow();
+  auto b = open_boundary(loaded, out, OpenType::kOutflow, out.axis(), out.face(), out.layers(), P);
+  if (out.velocity() == FS::REFERENCE)
+    loaded.fail(out, "velocity", "REFERENCE applies to the density only");
+  b.velocity = extrapolation(out.velocity());
+  b.density = extrapolation(out.density());
+  if (out.has_pressure())
+    b.rho_out = P.rho0 * std::pow(Real(out.pressure()) / P.B + 1, Real(1) / 7);
   if (F.has_inflow()) {
-    const auto& in = F.inflow();
-    auto b = open_boundary(loaded, in, OpenType::kInflow, in.axis(), in.face(), in.layers(), P);
-    b.speed = Real(in.velocity());
-    b.ramp = Real(in.ramp_time());
-    b.profile =
-        in.profile() == FS::Inflow::PARABOLIC ? InflowProfile::kParabolic : InflowProfile::kUniform;
-    b.density = extrapolation(in.density());
-    b.mean_time = Real(in.non_reflecting_time());
-    if (b.mean_time > 0 && in.density() == FS::REFERENCE)
-      loaded.fail(in, "non_reflecting_time",
-                  "a non-reflecting inlet needs the buffer's pressure: density REFERENCE fixes it");
-    s.open.b[s.open.count++] = b;
+    const auto& in = s.open.b[0];
+    if (in.axis == b.axis && in.side == b.side)
+      loaded.fail(
+          out, "face",
+          "inflow and outflow on the same side (axis " + std::to_string(b.axis) + ", same face)");
+    if (in.axis == b.axis && in.thick + b.thick >= P.hi[b.axis] - P.lo[b.axis])
+      loaded.fail(out, "layers", "the inflow and outflow buffers leave no interior");
   }
-  if (F.has_outflow()) {
-    const auto& out = F.outflow();
-    auto b =
-        open_boundary(loaded, out, OpenType::kOutflow, out.axis(), out.face(), out.layers(), P);
-    if (out.velocity() == FS::REFERENCE)
-      loaded.fail(out, "velocity", "REFERENCE applies to the density only");
-    b.velocity = extrapolation(out.velocity());
-    b.density = extrapolation(out.density());
-    if (out.has_pressure())
-      b.rho_out = P.rho0 * std::pow(Real(out.pressure()) / P.B + 1, Real(1) / 7);
-    if (F.has_inflow()) {
-      const auto& in = s.open.b[0];
-      if (in.axis == b.axis && in.side == b.side)
-        loaded.fail(
-            out, "face",
-            "inflow and outflow on the same side (axis " + std::to_string(b.axis) + ", same face)");
-      if (in.axis == b.axis && in.thick + b.thick >= P.hi[b.axis] - P.lo[b.axis])
-        loaded.fail(out, "layers", "the inflow and outflow buffers leave no interior");
-    }
-    s.open.b[s.open.count++] = b;
-  }
+  s.open.b[s.open.count++] = b;
+}
 
-  // Walls first: fluid is not placed inside solids or on top of walls.
-  struct Solid {
-    bool circle;
-    V<2> a, b;
-    double r;
-  };
+// The region a wall takes from the fluid: a disc, or a segment a to b.
+struct Solid {
+  bool circle;
+  V<2> a, b;
+  double r;
+};
+
+// The walls' particles, and the solids they bound.
+std::vector<Solid> add_walls(const casefile::LoadedCase& loaded, Scene2& s) {
+  const auto& F = loaded.get().fluid();
+  const auto& P = s.params;
   std::vector<Solid> solids;
   for (int i = 0; i < F.wall_size(); ++i) {
     const auto& w = F.wall(i);
@@ -292,29 +324,32 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
         if (x[a] < P.lo[a] || x[a] > P.hi[a])
           loaded.fail(F, "wall", "wall particles outside the domain box", i);
   }
-  // Walls that cross each other (circles against segments or circles) are bad input; segments
-  // may meet at corners.
+  return solids;
+}
+
+// Walls that cross each other (circles against segments or circles) are bad input; segments
+// may meet at corners.
+void check_walls_do_not_cross(const casefile::LoadedCase& loaded, const std::vector<Solid>& solids,
+                              double dx) {
+  const auto& F = loaded.get().fluid();
   for (std::size_t i = 0; i < solids.size(); ++i)
     for (std::size_t j = 0; j < solids.size(); ++j) {
       if (i == j || !solids[i].circle) continue;
       const auto& ci = solids[i];
       const double d = solids[j].circle ? norm(ci.a - solids[j].a) - solids[j].r
                                         : seg_distance(ci.a, solids[j].a, solids[j].b);
-      if (d < ci.r + P.dx)
+      if (d < ci.r + dx)
         loaded.fail(F, "wall",
                     "walls intersect: " + F.wall(int(i)).name() + " and " + F.wall(int(j)).name(),
                     int(i));
     }
+}
 
-  mark_attached_ends(s.walls, P.dx);
-  const Real dmin = Real(0.45) * P.dx;  // lattice particles sit dx/2 from walls on cell faces
-  auto keep = [&](const V<2>& x) {
-    for (const auto& so : solids) {
-      if (so.circle && norm(x - so.a) < so.r + dmin) return false;
-      if (!so.circle && seg_distance(x, so.a, so.b) < dmin) return false;
-    }
-    return true;
-  };
+// The blocks' lattice particles that `keep` accepts, at the blocks' velocity and pressure.
+template <class Keep>
+void add_fluid_blocks(const casefile::LoadedCase& loaded, Scene2& s, const Keep& keep) {
+  const auto& F = loaded.get().fluid();
+  const auto& P = s.params;
   if (F.block_size() == 0) loaded.fail(F, "block", "at least one fluid block is needed");
   for (int i = 0; i < F.block_size(); ++i) {
     const auto& b = F.block(i);
@@ -335,6 +370,40 @@ Scene2 build_scene(const casefile::LoadedCase& loaded) {
     s.fluid.rho.insert(s.fluid.rho.end(), blk.rho.begin(), blk.rho.end());
   }
   if (s.fluid.x.empty()) loaded.fail(F, "block", "the blocks contain no fluid particles");
+}
+
+}  // namespace
+
+Scene2 build_scene(const casefile::LoadedCase& loaded) {
+  check_fluid_case(loaded);
+  const auto& c = loaded.get();
+  const auto& F = c.fluid();
+  Scene2 s;
+  auto& P = s.params;
+  set_fluid_properties(loaded, s);
+  set_scheme_options(loaded, P);
+  set_body_force(loaded, P);
+  set_domain(loaded, P);
+  check_neighbor_count(loaded, s);
+
+  // Open boundaries (validated before any particle is placed).
+  if (F.has_inflow()) add_inflow(loaded, s);
+  if (F.has_outflow()) add_outflow(loaded, s);
+
+  // Walls first: fluid is not placed inside solids or on top of walls.
+  const std::vector<Solid> solids = add_walls(loaded, s);
+  check_walls_do_not_cross(loaded, solids, P.dx);
+
+  mark_attached_ends(s.walls, P.dx);
+  const Real dmin = Real(0.45) * P.dx;  // lattice particles sit dx/2 from walls on cell faces
+  auto keep = [&](const V<2>& x) {
+    for (const auto& so : solids) {
+      if (so.circle && norm(x - so.a) < so.r + dmin) return false;
+      if (!so.circle && seg_distance(x, so.a, so.b) < dmin) return false;
+    }
+    return true;
+  };
+  add_fluid_blocks(loaded, s, keep);
   add_open_boundary_particles(loaded, s, keep);
   if (F.has_turbulence()) set_turbulence(loaded, s);
   s.end_time = c.has_end_time() ? c.end_time() : 0;
