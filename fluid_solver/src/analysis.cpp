@@ -321,148 +321,186 @@ static void flat_plate_metrics(const casefile::FluidSection& F, const Scene2& s,
   m["cd_friction_range"] = cdf_hi - cdf_lo;  // spread over the window: how steady it is
 }
 
+namespace {
+
+// Bounded particle count with inflow/outflow: extremes over the run relative to the start.
+void particle_count_metrics(const AnalysisState& st, const FluidHost<2>& f, Metrics& m) {
+  m["particles_min_ratio"] = double(st.n_min) / st.n0;
+  m["particles_max_ratio"] = double(st.n_max) / st.n0;
+  m["particles_end"] = double(f.x.size());
+}
+
+// TAYLOR_GREEN: the kinetic energy against its exact exponential decay.
+void taylor_green_metrics(const casefile::FluidSection& F, const Scene2& s, const AnalysisState& st,
+                          const FluidHost<2>& f, double time, Metrics& m) {
+  const auto& P = s.params;
+  const double exact = st.ke0 * std::exp(-16 * M_PI * M_PI * P.nu * time /
+                                         (F.reference_length() * F.reference_length()));
+  m["ke_error"] = std::abs(kinetic_energy(f, P.mass) - exact) / exact;
+  m["ke_ratio"] = kinetic_energy(f, P.mass) / exact;
+}
+
+// POISEUILLE, COUETTE: the velocity profile against the analytic one between the channel walls.
+void laminar_channel_metrics(const casefile::FluidSection& F, const Scene2& s,
+                             const FluidHost<2>& f, Metrics& m) {
+  const auto& P = s.params;
+  double y0, y1, utop;
+  channel(s, y0, y1, utop);
+  const double H = y1 - y0, g = P.g[0];
+  double num = 0, den = 0, crossed = 0, su = 0, sa = 0;
+  for (std::size_t i = 0; i < f.x.size(); ++i) {
+    const double y = f.x[i][1] - y0;
+    if (y < 0 || y > H) ++crossed;
+    const double ua = F.analysis() == FS::POISEUILLE ? g * y * (H - y) / (2 * P.nu) : utop * y / H;
+    num += (f.u[i][0] - ua) * (f.u[i][0] - ua);
+    den += ua * ua;
+    su += f.u[i][0];
+    sa += ua;
+  }
+  m["l2_error"] = std::sqrt(num / den);
+  // Flow rate relative to the analytic one: tells too much drag (< 1) from too little.
+  m["flow_rate_ratio"] = su / sa;
+  m["particles_crossed"] = crossed;
+}
+
+// THIN_WALL: the particles that crossed the wall, and the pressure jump across it against the
+// initial one.
+void thin_wall_metrics(const Scene2& s, const AnalysisState& st, const FluidHost<2>& f,
+                       Metrics& m) {
+  const auto& P = s.params;
+  const double xw = thin_wall_x(s);
+  double crossed = 0, pl = 0, pr = 0, nl = 0, nr = 0;
+  for (std::size_t i = 0; i < f.x.size(); ++i) {
+    const int side = f.x[i][0] < xw ? -1 : 1;
+    if (side != st.side0[f.id[i]]) ++crossed;
+    const double p = P.pressure(f.rho[i]);
+    // Bulk pressures: away from the wall and the box (3h), where the state is uniform.
+    const double d = std::abs(f.x[i][0] - xw);
+    if (d < 3 * P.h) continue;
+    (side < 0 ? pl : pr) += p;
+    (side < 0 ? nl : nr) += 1;
+  }
+  m["particles_crossed"] = crossed;
+  m["pressure_left"] = pl / nl;
+  m["pressure_right"] = pr / nr;
+  m["pressure_jump_error"] = std::abs((pl / nl - pr / nr) - st.dp0) / std::abs(st.dp0);
+}
+
+// CAVITY: the probes' velocities against Ghia, Ghia & Shin.
+void cavity_metrics(const Scene2& s, const AnalysisState& st, const FluidHost<2>& f, Metrics& m) {
+  if (st.probe_samples < 10)
+    throw std::runtime_error("cavity analysis: " + std::to_string(st.probe_samples) +
+                             " samples in the averaging window (second half of the run); "
+                             "end_time too short");
+  // Time-averaged deviation (the metric), the final state's own deviation and the largest
+  // standard deviation over the window (both for the report).
+  double dev[2] = {0, 0}, fin[2] = {0, 0}, sd[2] = {0, 0};
+  const double n = double(st.probe_samples);
+  for (std::size_t k = 0; k < st.probes.size(); ++k) {
+    const int c = k < kGhiaN ? 0 : 1;
+    const double ref = c == 0 ? kGhiaU[k] : kGhiaV[k - kGhiaN];
+    const double mean = st.probe_sum[k] / n;
+    const double e = std::abs(mean - ref);
+    if (e > dev[c]) {
+      dev[c] = e;
+      m[c == 0 ? "max_dev_u_at_y" : "max_dev_v_at_x"] = c == 0 ? kGhiaY[k] : kGhiaX[k - kGhiaN];
+    }
+    fin[c] = std::max(fin[c], std::abs(probe_value(f, s, st, k) - ref));
+    sd[c] = std::max(sd[c], std::sqrt(std::max(0.0, st.probe_sum2[k] / n - mean * mean)));
+  }
+  m["max_dev_u"] = dev[0];
+  m["max_dev_v"] = dev[1];
+  m["max_dev_u_final_state"] = fin[0];
+  m["max_dev_v_final_state"] = fin[1];
+  m["max_std_u"] = sd[0];
+  m["max_std_v"] = sd[1];
+  m["samples"] = n;
+}
+
+// CYLINDER: coefficients from the pairwise wall force (per unit depth), over the second half of
+// the run; St from the upward zero crossings of Cl - mean.
+void cylinder_metrics(const casefile::FluidSection& F, const Scene2& s, const AnalysisState& st,
+                      Metrics& m) {
+  const auto& P = s.params;
+  double D = 0;
+  for (const auto& w : s.walls)
+    if (w.name == "cylinder") D = 2 * norm(w.x[0] - w.x[w.x.size() / 2]);
+  if (D <= 0 || st.t.size() < 10)
+    throw std::runtime_error("cylinder analysis: no 'cylinder' wall or too few samples");
+  const double U = F.reference_velocity(), q = 0.5 * P.rho0 * U * U * D;
+  const std::size_t i0 = st.t.size() / 2;
+  double cd = 0, clm = 0, clmax = -1e30, clmin = 1e30;
+  for (std::size_t i = i0; i < st.t.size(); ++i) {
+    cd += st.fx[i] / q;
+    clm += st.fy[i] / q;
+    clmax = std::max(clmax, st.fy[i] / q);
+    clmin = std::min(clmin, st.fy[i] / q);
+  }
+  const double n = double(st.t.size() - i0);
+  cd /= n;
+  clm /= n;
+  // Crossing times interpolated linearly between samples (the samples are sample_interval
+  // apart, not every step).
+  std::vector<double> up;
+  for (std::size_t i = i0 + 1; i < st.t.size(); ++i) {
+    const double a = st.fy[i - 1] / q - clm, b = st.fy[i] / q - clm;
+    if (a < 0 && b >= 0) up.push_back(st.t[i - 1] + (st.t[i] - st.t[i - 1]) * a / (a - b));
+  }
+  const double freq = up.size() >= 2 ? (up.size() - 1) / (up.back() - up.front()) : 0;
+  m["strouhal"] = freq * D / U;
+  m["cd_mean"] = cd;
+  m["cl_amplitude"] = 0.5 * (clmax - clmin);
+  m["shedding_periods"] = up.size() >= 2 ? double(up.size() - 1) : 0;
+}
+
+// CHANNEL_KEPSILON: the metrics of the profile averaged over the window, and of the final
+// snapshot.
+void channel_kepsilon_metrics(const Scene2& s, const AnalysisState& st, const FluidHost<2>& f,
+                              Metrics& m) {
+  if (st.channel.samples < 10)
+    throw std::runtime_error("channel analysis: " + std::to_string(st.channel.samples) +
+                             " samples in the averaging window (last third of the run); "
+                             "end_time too short");
+  channel_metrics(s, st.channel, m, "");
+  m["samples"] = double(st.channel.samples);
+  ChannelProfile last;  // the final snapshot alone, for contrast
+  channel_add(s, f, last);
+  channel_metrics(s, last, m, "_final_state");
+}
+
+}  // namespace
+
 Metrics analysis_end(const casefile::LoadedCase& loaded, const Scene2& s, const AnalysisState& st,
                      const FluidHost<2>& f, double time) {
   const auto& F = loaded.get().fluid();
-  const auto& P = s.params;
   Metrics m;
-  if (s.open.count > 0) {
-    // Bounded particle count with inflow/outflow: extremes over the run relative to the start.
-    m["particles_min_ratio"] = double(st.n_min) / st.n0;
-    m["particles_max_ratio"] = double(st.n_max) / st.n0;
-    m["particles_end"] = double(f.x.size());
-  }
+  if (s.open.count > 0) particle_count_metrics(st, f, m);
   switch (F.analysis()) {
-    case FS::TAYLOR_GREEN: {
-      const double exact = st.ke0 * std::exp(-16 * M_PI * M_PI * P.nu * time /
-                                             (F.reference_length() * F.reference_length()));
-      m["ke_error"] = std::abs(kinetic_energy(f, P.mass) - exact) / exact;
-      m["ke_ratio"] = kinetic_energy(f, P.mass) / exact;
+    case FS::TAYLOR_GREEN:
+      taylor_green_metrics(F, s, st, f, time, m);
       break;
-    }
     case FS::POISEUILLE:
-    case FS::COUETTE: {
-      double y0, y1, utop;
-      channel(s, y0, y1, utop);
-      const double H = y1 - y0, g = P.g[0];
-      double num = 0, den = 0, crossed = 0, su = 0, sa = 0;
-      for (std::size_t i = 0; i < f.x.size(); ++i) {
-        const double y = f.x[i][1] - y0;
-        if (y < 0 || y > H) ++crossed;
-        const double ua =
-            F.analysis() == FS::POISEUILLE ? g * y * (H - y) / (2 * P.nu) : utop * y / H;
-        num += (f.u[i][0] - ua) * (f.u[i][0] - ua);
-        den += ua * ua;
-        su += f.u[i][0];
-        sa += ua;
-      }
-      m["l2_error"] = std::sqrt(num / den);
-      // Flow rate relative to the analytic one: tells too much drag (< 1) from too little.
-      m["flow_rate_ratio"] = su / sa;
-      m["particles_crossed"] = crossed;
+    case FS::COUETTE:
+      laminar_channel_metrics(F, s, f, m);
       break;
-    }
-    case FS::THIN_WALL: {
-      const double xw = thin_wall_x(s);
-      double crossed = 0, pl = 0, pr = 0, nl = 0, nr = 0;
-      for (std::size_t i = 0; i < f.x.size(); ++i) {
-        const int side = f.x[i][0] < xw ? -1 : 1;
-        if (side != st.side0[f.id[i]]) ++crossed;
-        const double p = P.pressure(f.rho[i]);
-        // Bulk pressures: away from the wall and the box (3h), where the state is uniform.
-        const double d = std::abs(f.x[i][0] - xw);
-        if (d < 3 * P.h) continue;
-        (side < 0 ? pl : pr) += p;
-        (side < 0 ? nl : nr) += 1;
-      }
-      m["particles_crossed"] = crossed;
-      m["pressure_left"] = pl / nl;
-      m["pressure_right"] = pr / nr;
-      m["pressure_jump_error"] = std::abs((pl / nl - pr / nr) - st.dp0) / std::abs(st.dp0);
+    case FS::THIN_WALL:
+      thin_wall_metrics(s, st, f, m);
       break;
-    }
-    case FS::CAVITY: {
-      if (st.probe_samples < 10)
-        throw std::runtime_error("cavity analysis: " + std::to_string(st.probe_samples) +
-                                 " samples in the averaging window (second half of the run); "
-                                 "end_time too short");
-      // Time-averaged deviation (the metric), the final state's own deviation and the largest
-      // standard deviation over the window (both for the report).
-      double dev[2] = {0, 0}, fin[2] = {0, 0}, sd[2] = {0, 0};
-      const double n = double(st.probe_samples);
-      for (std::size_t k = 0; k < st.probes.size(); ++k) {
-        const int c = k < kGhiaN ? 0 : 1;
-        const double ref = c == 0 ? kGhiaU[k] : kGhiaV[k - kGhiaN];
-        const double mean = st.probe_sum[k] / n;
-        const double e = std::abs(mean - ref);
-        if (e > dev[c]) {
-          dev[c] = e;
-          m[c == 0 ? "max_dev_u_at_y" : "max_dev_v_at_x"] = c == 0 ? kGhiaY[k] : kGhiaX[k - kGhiaN];
-        }
-        fin[c] = std::max(fin[c], std::abs(probe_value(f, s, st, k) - ref));
-        sd[c] = std::max(sd[c], std::sqrt(std::max(0.0, st.probe_sum2[k] / n - mean * mean)));
-      }
-      m["max_dev_u"] = dev[0];
-      m["max_dev_v"] = dev[1];
-      m["max_dev_u_final_state"] = fin[0];
-      m["max_dev_v_final_state"] = fin[1];
-      m["max_std_u"] = sd[0];
-      m["max_std_v"] = sd[1];
-      m["samples"] = n;
+    case FS::CAVITY:
+      cavity_metrics(s, st, f, m);
       break;
-    }
-    case FS::CYLINDER: {
-      // Coefficients from the pairwise wall force (per unit depth), over the second half of
-      // the run; St from the upward zero crossings of Cl - mean.
-      double D = 0;
-      for (const auto& w : s.walls)
-        if (w.name == "cylinder") D = 2 * norm(w.x[0] - w.x[w.x.size() / 2]);
-      if (D <= 0 || st.t.size() < 10)
-        throw std::runtime_error("cylinder analysis: no 'cylinder' wall or too few samples");
-      const double U = F.reference_velocity(), q = 0.5 * P.rho0 * U * U * D;
-      const std::size_t i0 = st.t.size() / 2;
-      double cd = 0, clm = 0, clmax = -1e30, clmin = 1e30;
-      for (std::size_t i = i0; i < st.t.size(); ++i) {
-        cd += st.fx[i] / q;
-        clm += st.fy[i] / q;
-        clmax = std::max(clmax, st.fy[i] / q);
-        clmin = std::min(clmin, st.fy[i] / q);
-      }
-      const double n = double(st.t.size() - i0);
-      cd /= n;
-      clm /= n;
-      // Crossing times interpolated linearly between samples (the samples are sample_interval
-      // apart, not every step).
-      std::vector<double> up;
-      for (std::size_t i = i0 + 1; i < st.t.size(); ++i) {
-        const double a = st.fy[i - 1] / q - clm, b = st.fy[i] / q - clm;
-        if (a < 0 && b >= 0) up.push_back(st.t[i - 1] + (st.t[i] - st.t[i - 1]) * a / (a - b));
-      }
-      const double freq = up.size() >= 2 ? (up.size() - 1) / (up.back() - up.front()) : 0;
-      m["strouhal"] = freq * D / U;
-      m["cd_mean"] = cd;
-      m["cl_amplitude"] = 0.5 * (clmax - clmin);
-      m["shedding_periods"] = up.size() >= 2 ? double(up.size() - 1) : 0;
+    case FS::CYLINDER:
+      cylinder_metrics(F, s, st, m);
       break;
-    }
     case FS::FLAT_PLATE:
       flat_plate_metrics(F, s, st, m);
       break;
     case FS::DECAYING_TURBULENCE:
       decaying_turbulence_metrics(s, f, time, m);
       break;
-    case FS::CHANNEL_KEPSILON: {
-      if (st.channel.samples < 10)
-        throw std::runtime_error("channel analysis: " + std::to_string(st.channel.samples) +
-                                 " samples in the averaging window (last third of the run); "
-                                 "end_time too short");
-      channel_metrics(s, st.channel, m, "");
-      m["samples"] = double(st.channel.samples);
-      ChannelProfile last;  // the final snapshot alone, for contrast
-      channel_add(s, f, last);
-      channel_metrics(s, last, m, "_final_state");
+    case FS::CHANNEL_KEPSILON:
+      channel_kepsilon_metrics(s, st, f, m);
       break;
-    }
     default:
       break;
   }
