@@ -31,6 +31,10 @@ foreach(t static frequency coupled protocol curve implicit)
   set_tests_properties(python_beam.${t} PROPERTIES LABELS ${lbl} TIMEOUT 60
     ENVIRONMENT "FFSI_BINARY_DIR=${CMAKE_BINARY_DIR};FFSI_PROTO_PYTHON=${CMAKE_BINARY_DIR}/python")
 endforeach()
+# The kinematic filament (a prescribed flapping motion as the STRUCTURE) with the stand-in fluid.
+add_test(NAME python_beam.kinematic COMMAND /usr/bin/python3 ${FFSI_PYBEAM}/test_kinematic_coupled.py)
+set_tests_properties(python_beam.kinematic PROPERTIES LABELS coupled TIMEOUT 60
+  ENVIRONMENT "FFSI_BINARY_DIR=${CMAKE_BINARY_DIR};FFSI_PROTO_PYTHON=${CMAKE_BINARY_DIR}/python")
 # The beam coupled implicitly, with the stand-in and the real fluid (filament_light
 # included; ~25-40 s: eight runs, five of them with ffsi-fluid), and refused without the capability.
 set_tests_properties(python_beam.implicit PROPERTIES TIMEOUT 300)
