@@ -531,6 +531,9 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
                          F.density());
     LoadSender loads(c, F.density(), scene.params.dx);
     StageClock clock;
+    // Above 2 the shifting over-corrects its fastest mode each step (params.hpp, shift_number).
+    std::fprintf(stderr, "ffsi-fluid: shift number %.3g at the first step\n",
+                 double(scene.params.shift_number(s.estimate_dt())));
 
     // The stage loop of docs/design.md, "One coupled step":
     // the wall at the coupler's latest interface state,

@@ -161,12 +161,15 @@ void record_cylinder_loads(const casefile::LoadedCase& loaded, const std::string
 
 // Predictor, corrector, commit until end_time. The last step is clamped to end_time, but dt goes
 // through Real (float): the time can land ~1e-7 dt short of it; that sliver is not another step.
-void run_to_end_time(FluidStepper<2>& s, const Scene2& scene, double dt_floor, AnalysisState& ast,
-                     StandaloneOutput& output) {
+// Returns the largest step taken.
+double run_to_end_time(FluidStepper<2>& s, const Scene2& scene, double dt_floor, AnalysisState& ast,
+                       StandaloneOutput& output) {
   io::ProgressLine progress("ffsi-fluid:", scene.end_time);
+  double dt_max = 0;
   try {
     for (double dt = 0; scene.end_time - s.time() > 1e-4 * dt;) {
       dt = next_dt(s, scene, dt_floor);
+      dt_max = std::max(dt_max, dt);
       s.predict(Real(dt));
       s.correct(Real(dt));
       s.commit();
@@ -179,13 +182,16 @@ void run_to_end_time(FluidStepper<2>& s, const Scene2& scene, double dt_floor, A
     throw;
   }
   progress.finish();
+  return dt_max;
 }
 
 Metrics final_metrics(const casefile::LoadedCase& loaded, const Scene2& scene, AnalysisState& ast,
-                      const FluidStepper<2>& s, const FluidHost<2>& f) {
+                      const FluidStepper<2>& s, const FluidHost<2>& f, double dt_max) {
   Metrics m = analysis_end(loaded, scene, ast, f, s.time());
   m["steps"] = double(s.step());
   m["guard_hits"] = double(s.guard_hits());
+  // Above 2 the shifting over-corrects its fastest mode every step (params.hpp, shift_number).
+  m["shift_number"] = double(scene.params.shift_number(Real(dt_max)));
   if (s.k_epsilon()) m["k_eps_floor_events"] = double(s.k_eps_floor_events());
   return m;
 }
@@ -210,8 +216,9 @@ int run_standalone(const casefile::LoadedCase& loaded, const Scene2& scene,
   record_cylinder_loads(loaded, args.out, ast, output);
   write_fields(output.fields, s.fluid_host(), 0, 0, scene.params);
 
+  double dt_max = 0;
   try {
-    run_to_end_time(s, scene, F.dt_floor(), ast, output);
+    dt_max = run_to_end_time(s, scene, F.dt_floor(), ast, output);
   } catch (const std::runtime_error& e) {
     write_fields(output.fields, s.last_good_host(), s.step(), s.time(), scene.params);
     log << "stopped: " << e.what() << "\n";
@@ -223,7 +230,7 @@ int run_standalone(const casefile::LoadedCase& loaded, const Scene2& scene,
   // The schedule may have written this very step already (field_interval divides end_time).
   if (!output.field_due.wrote(s.time()))
     write_fields(output.fields, f, s.step(), s.time(), scene.params);
-  const Metrics m = final_metrics(loaded, scene, ast, s, f);
+  const Metrics m = final_metrics(loaded, scene, ast, s, f, dt_max);
   write_metrics(args.out, m);
   write_log(log, s);
   std::printf("backend = %s\n", s.backend());

@@ -4,6 +4,7 @@ ffsi_add_gtest(test_fluid_operators LABEL unit SOURCES test_operators.cpp LIBS f
 ffsi_add_gtest(test_fluid_wall_impact LABEL validation SOURCES test_wall_impact.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_normal_flux_switch LABEL unit SOURCES test_normal_flux_switch.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_repeated_step LABEL unit SOURCES test_repeated_step.cpp LIBS ffsi_fluid_core)
+ffsi_add_gtest(test_fluid_shift_number LABEL unit SOURCES test_shift_number.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_open_boundaries LABEL validation SOURCES test_open_boundaries.cpp LIBS ffsi_fluid_core)
 if(TARGET ffsi-fluid)
   ffsi_add_gtest(test_fluid_validation_cases LABEL validation SOURCES test_validation_cases.cpp LIBS ffsi_io)

@@ -59,6 +59,17 @@ struct FluidParams {
   KEpsilonParams<Real> ke;           // k-epsilon closure (ke.on = false: laminar)
 
   FFSI_INLINE GaussianKernel<D, Real> kernel() const { return GaussianKernel<D, Real>(h); }
+  // The shift dr = -A U dt h grad C is an explicit (forward Euler) diffusion of the particle
+  // positions. For the Gaussian, grad C of a longitudinal displacement xi of wavenumber k is
+  // k^2 exp(-k^2 h^2 / 4) xi, largest at k = 2/h: (4/e) xi / h^2 (the 4-spacing mode at
+  // h/dx = 1.2; tests/fluid/test_shift_number.cpp measures it on the solver). One step
+  // multiplies that mode by 1 - s with s = (4/e) A U dt / h, the shift number: the shift acts
+  // per unit time only while s is well below 1; at s > 2 it over-corrects that mode every step
+  // (held by shift_cap and the pressure), and its effect then depends on the step
+  // (docs/filament.md, "The shifting's own step limit").
+  FFSI_INLINE Real shift_number(Real dt) const {
+    return Real(1.4715177646857693) * shift_A * u_ref * dt / h;  // 4/e
+  }
   // Tait EOS (Eq. 8) with gamma = 7, written out because powf is slow on both backends.
   FFSI_INLINE Real pressure(Real rho) const {
     const Real r = rho / rho0, r2 = r * r, r4 = r2 * r2;
