@@ -454,14 +454,18 @@ def build_beam(case, a):
     return beam, thickness
 
 
-def state_message(beam, x, v, t):
-    pos, vel, nrm = beam.particles(x, v)
+def interface_state(pos, vel, nrm, t):
+    """InterfaceState at time t from (n, dim) arrays of positions, velocities and unit normals."""
     s = pb.InterfaceState()
     s.time = t
     s.position.extend(pos.ravel().tolist())
     s.velocity.extend(vel.ravel().tolist())
     s.normal.extend(nrm.ravel().tolist())
     return s
+
+
+def state_message(beam, x, v, t):
+    return interface_state(*beam.particles(x, v), t)
 
 
 def main(argv=None):

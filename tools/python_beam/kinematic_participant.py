@@ -31,7 +31,7 @@ sys.path.insert(0, HERE)
 import numpy as np  # noqa: E402
 
 from beam_participant import (CouplingError, Participant, connect_endpoint, curve_keys,  # noqa
-                              load_case, log, pb)
+                              interface_state, load_case, log, pb)
 
 
 class FlappingFilament:
@@ -77,13 +77,7 @@ class FlappingFilament:
 
 
 def state_message(f, t):
-    pos, vel, nrm = f.state(t)
-    s = pb.InterfaceState()
-    s.time = t
-    s.position.extend(pos.ravel().tolist())
-    s.velocity.extend(vel.ravel().tolist())
-    s.normal.extend(nrm.ravel().tolist())
-    return s
+    return interface_state(*f.state(t), t)
 
 
 def main(argv=None):
