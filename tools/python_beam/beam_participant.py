@@ -406,6 +406,20 @@ class Participant:
 
 
 # ---- configuration -----------------------------------------------------------------------
+def failed(p, err):
+    """Exit status 3 after a failure of a participant's run. A CouplingError comes from the
+    coupler or the link: log it and close. Any other error is our own: tell the coupler first."""
+    if isinstance(err, CouplingError):
+        log(str(err))
+    else:
+        log("failed: %r" % err)
+        if p is not None:
+            p.abort(repr(err))
+    if p is not None:
+        p.close()
+    return 3
+
+
 def connect_endpoint(case):
     ep = os.environ.get("FFSI_COUPLING_ENDPOINT", "")
     if ep:
@@ -573,17 +587,8 @@ def main(argv=None):
                        "correctors": correctors, "implicit": p.implicit}, f, indent=1)
         p.close()
         return 0
-    except CouplingError as err:
-        log(str(err))
-        if p is not None:
-            p.close()
-        return 3
-    except Exception as err:  # our own failure: tell the coupler, then exit nonzero
-        log("failed: %r" % err)
-        if p is not None:
-            p.abort(repr(err))
-            p.close()
-        return 3
+    except Exception as err:
+        return failed(p, err)
 
 
 if __name__ == "__main__":

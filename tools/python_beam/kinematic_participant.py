@@ -30,7 +30,7 @@ sys.path.insert(0, HERE)
 
 import numpy as np  # noqa: E402
 
-from beam_participant import (CouplingError, Participant, connect_endpoint, curve_keys,  # noqa
+from beam_participant import (Participant, connect_endpoint, curve_keys, failed,  # noqa
                               interface_state, load_case, log, pb)
 
 
@@ -136,17 +136,8 @@ def main(argv=None):
         csv.close()
         p.close()
         return 0
-    except CouplingError as err:
-        log(str(err))
-        if p is not None:
-            p.close()
-        return 3
     except Exception as err:
-        log("failed: %r" % err)
-        if p is not None:
-            p.abort(repr(err))
-            p.close()
-        return 3
+        return failed(p, err)
 
 
 if __name__ == "__main__":
