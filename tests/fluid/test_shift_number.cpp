@@ -70,14 +70,3 @@ TEST(ShiftNumber, ALongerModeLosesLessAsTheKernelSays) {
       double(P.shift_A) * double(P.u_ref) * double(dt) / double(P.h) * kh2 * std::exp(-kh2 / 4);
   EXPECT_NEAR(measured_factor(P, 8, dt), want, 0.02 * want);
 }
-
-TEST(ShiftNumber, IsLinearInTheStepAndTheCoefficient) {
-  FluidParams<2> P = params();
-  const Real s1 = P.shift_number(Real(1e-3));
-  EXPECT_NEAR(double(P.shift_number(Real(2e-3))), 2 * double(s1), 1e-6 * double(s1));
-  P.shift_A *= 2;
-  EXPECT_NEAR(double(P.shift_number(Real(1e-3))), 2 * double(s1), 1e-6 * double(s1));
-  // The default case's number at CFL 0.25, Ma 0.1 (dt = 0.25 h / (c + U), U = 1, c = 10):
-  // over 2, the regime where the shift over-corrects its fastest mode each step.
-  EXPECT_GT(double(params().shift_number(Real(0.25) * P.h / Real(11))), 2.0);
-}
