@@ -207,6 +207,7 @@ void set_scheme_options(const casefile::LoadedCase& loaded, FluidParams<2>& P) {
                 "needs the k-epsilon model (fluid.turbulence): its prepass supplies div u; the "
                 "laminar path has none");
   P.normal_flux = F.normal_flux_correction();
+  P.guard = F.guard_clearance();
   P.pressure_form =
       F.pressure_form() == casefile::FluidSection::SYMMETRIC         ? PressureForm::kSymmetric
       : F.pressure_form() == casefile::FluidSection::TENSILE_CONTROL ? PressureForm::kTensileControl

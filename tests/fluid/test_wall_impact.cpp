@@ -148,3 +148,33 @@ TEST(WallEvents, TheGuardsCorrectionsAreCountedAtTheWallParticleThatMadeThem) {
   }
   for (const auto& x : s.fluid_host().x) EXPECT_NEAR(double(x[1]), 0.2 * dx, 1e-6);
 }
+
+// A particle that goes round the free end of a two-sided wall ends the step on the wall's other
+// side, over the end particle's patch, without having passed through the wall: its path meets
+// the wall's line beyond the end. It is not a crossing, and the guard leaves it where it is
+// (put back on the side it started from, it would be moved through the wall).
+TEST(WallEvents, AParticleGoingRoundTheWallsEndIsNotPutBackAcrossIt) {
+  auto P = impact_params();
+  P.delta = 0, P.shift_A = 0;
+  P.rho_lo = Real(0.01), P.rho_hi = Real(100);
+  FluidSolver<Cpu, 2> s(P);
+  const double dx = P.dx;
+  const Real dt = Real(0.002);
+  FluidHost<2> f;
+  V<2> x = V<2>::zero(), u = V<2>::zero();
+  x[0] = Real(20.3 * dx), x[1] = Real(0.3 * dx);  // beyond the end at 20 dx, above the line
+  u[0] = Real(-0.5 * dx / dt), u[1] = Real(-0.6 * dx / dt);  // to (19.8, -0.3) dx
+  f.x.push_back(x), f.u.push_back(u), f.rho.push_back(P.rho0);
+  s.set_fluid(f);
+  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
+  p1[0] = Real(20 * dx);
+  s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, true));
+  s.predict(dt);
+  s.correct(dt);
+  s.commit();
+  EXPECT_EQ(s.wall_stats().step_crossings, 0);
+  EXPECT_EQ(s.wall_stats().step_guard_hits, 0);
+  const auto end = s.fluid_host().x[0];
+  EXPECT_LT(double(end[0]), 20 * dx);                // over the end particle's patch
+  EXPECT_NEAR(double(end[1]), -0.3 * dx, 0.1 * dx);  // put back, it would be at +0.2 dx
+}

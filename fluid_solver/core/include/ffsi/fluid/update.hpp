@@ -86,11 +86,12 @@ struct ShiftFn {
 // Penetration guard: a particle that ends a step closer than guard*dx to the wall patch it
 // lies over (or on its far side) is put back at guard*dx on its own side, and its normal
 // velocity relative to the wall, if inward, is removed. The side of a two-sided wall is the
-// one the particle started the step on (x0). Counts activations in `hits`; `gap` gets
-// the particle's smallest signed distance (in dx, before any correction) to a patch it lies over
-// (1e30 over none) and `crossed` whether it ended the step on the far side of a two-sided one:
-// the diagnostics of how close the fluid comes to a single-layer wall. `last_wall` gets the
-// (cell-sorted) wall particle of the last correction, -1 for none: WallEventsFn counts them.
+// one the particle started the step on (x0), unless its path went round the wall's end. Counts
+// activations in `hits`; `gap` gets the particle's smallest signed distance (in dx, before any
+// correction) to a patch it lies over (1e30 over none) and `crossed` whether it ended the step on
+// the far side of a two-sided one: the diagnostics of how close the fluid comes to a single-layer
+// wall. `last_wall` gets the (cell-sorted) wall particle of the last correction, -1 for none:
+// WallEventsFn counts them.
 template <int D>
 struct GuardFn {
   FluidParams<D> P;
@@ -110,6 +111,8 @@ struct GuardFn {
     last_wall[a] = -1;
     if (kind[a] != kFluid) return;
     const Real dmin = P.guard * P.dx;
+    // Where a corrected particle is put: never onto the wall's plane, where its side is undefined.
+    const Real back = dmin > Real(0.01) * P.dx ? dmin : Real(0.01) * P.dx;
     V<D> xa = x[a], ua = u[a];
     const V<D> xa0 = x0[a];
     int count = 0, across = 0, corrected_by = -1;
@@ -123,12 +126,18 @@ struct GuardFn {
           const V<D> tang = am - s * n;
           if (norm2(tang) > half * half * Real(1.0001)) return;
           Real side = Real(1);
-          if (w.flags[m] & kTwoSided)
+          if (w.flags[m] & kTwoSided) {
             side = dot(grid.separation(xa0, w.x[m]), n) >= Real(0) ? Real(1) : Real(-1);
+            // On the other side now, but the step's path passed the wall's plane beyond the
+            // wall's end: the particle went round the end, not through the wall, and its side
+            // is the one it is on (put back across, it would be moved through the wall).
+            if (side * s < Real(0) && !crosses_thin_wall(w, grid, m, xa0, grid.separation(xa0, xa)))
+              side = -side;
+          }
           nearest = side * s < nearest ? side * s : nearest;
           if (side * s < Real(0) && (w.flags[m] & kTwoSided)) across = 1;
           if (side * s >= dmin) return;
-          xa += (side * dmin - s) * n;
+          xa += (side * back - s) * n;
           const Real un = side * dot(ua - w.u[m], n);
           if (un < Real(0)) ua -= (side * un) * n;
           ++count;
