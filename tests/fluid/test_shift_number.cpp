@@ -70,3 +70,22 @@ TEST(ShiftNumber, ALongerModeLosesLessAsTheKernelSays) {
       double(P.shift_A) * double(P.u_ref) * double(dt) / double(P.h) * kh2 * std::exp(-kh2 / 4);
   EXPECT_NEAR(measured_factor(P, 8, dt), want, 0.02 * want);
 }
+
+// The solver's step keeps the shift at or below its limit (shift number 1): with a shifting
+// four times the default's the acoustic step would give s ~ 4.4, and estimate_dt takes the
+// shift's own step instead; with the shifting off the acoustic step is untouched.
+TEST(ShiftNumber, TheStepKeepsTheShiftWithinItsLimit) {
+  FluidParams<2> P = params();
+  P.shift_A = 4 * kDefaultShifting;
+  V<2> lo = V<2>::zero(), hi;
+  hi[0] = hi[1] = 1;
+  FluidSolver<Cpu, 2> strong(P);
+  strong.set_fluid(lattice<2>(lo, hi, P.dx, P.rho0));
+  const Real acoustic = P.cfl * P.h / P.c;  // the fluid is at rest
+  ASSERT_GT(P.shift_number(acoustic), Real(2));
+  EXPECT_NEAR(double(P.shift_number(strong.estimate_dt())), 1.0, 1e-5);
+  P.shift_A = 0;
+  FluidSolver<Cpu, 2> off(P);
+  off.set_fluid(lattice<2>(lo, hi, P.dx, P.rho0));
+  EXPECT_NEAR(double(off.estimate_dt()), double(acoustic), 1e-6 * double(acoustic));
+}

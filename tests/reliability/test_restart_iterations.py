@@ -12,8 +12,8 @@ tests/reliability/data/tiny_filament_implicit.case, 60 steps, checkpoint every 5
     it resumed from;
  4. a restart from there with the case's own settings completes, bit-identical to 1;
  5. with open boundaries (inflow and outflow buffers instead of the periodic x axis) and a
-    tolerance of 5e-5 (at 1e-4 every step took the same 4 correctors, step 1 included, so no
-    later step could be the first to need more; at 5e-5 step 23 is the first to need 5): an
+    tolerance of 3e-5 (at 1e-4 and 5e-5 no step after the first needed more correctors than it
+    did, so none could be the first to need more; at 3e-5 step 11 is the first to need 6): an
     uninterrupted run; then a fresh run with max_iterations one below the most correctors a step
     of it took stops at the first such step s, writing the state of step s - 1 (off the
     every-5 schedule when s - 1 is), and a restart from it with the case's own settings is
@@ -69,7 +69,7 @@ def open_boundaries(build, out):
     text = open(BASE).read()
     assert OPEN_X[0] in text, BASE + ": its periodic line changed; update this test"
     assert OWN in text, BASE + ": its iterations line changed; update this test"
-    own_open = OWN.replace("tolerance: 1e-4", "tolerance: 5e-5")
+    own_open = OWN.replace("tolerance: 1e-4", "tolerance: 3e-5")
     own = os.path.join(out, "open.case")
     with open(own, "w") as f:
         f.write(text.replace(*OPEN_X).replace(OWN, own_open))

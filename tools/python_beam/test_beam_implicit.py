@@ -23,7 +23,7 @@
       models': the implicit beam-shell difference within 1 % of E of the explicit one
       (measured: 1e-5 L apart).
  3. The real fluid on cases/validation/filament_light.case (lambda = 0.03, IQN-ILS, tolerance
-    1e-3), where the explicit scheme stops at t = 1.21 (coupling.light_structure_explicit_fails):
+    1e-3), where the explicit scheme stops at t = 0.39 (coupling.light_structure_explicit_fails):
     the beam reaches t U0/L = 2 with fewer than 4 correctors per step on average (the
     validation's bar; measured 2.73, ffsi-shell 3.0).
  4. The beam with --no-implicit (no coupling.implicit in its Handshake) on the implicit case:

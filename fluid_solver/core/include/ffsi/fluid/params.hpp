@@ -22,7 +22,7 @@ enum class PressureForm : int {
 
 // The case schema's default shifting coefficient (fluid.shifting), for code that builds
 // FluidParams without a case (tests, benchmarks).
-constexpr Real kDefaultShifting = 80;
+constexpr Real kDefaultShifting = 30;
 
 template <int D>
 struct FluidParams {
@@ -69,6 +69,11 @@ struct FluidParams {
   // (docs/filament.md, "The shifting's own step limit").
   FFSI_INLINE Real shift_number(Real dt) const {
     return Real(1.4715177646857693) * shift_A * u_ref * dt / h;  // 4/e
+  }
+  // The step the shift may take: s = shift_number(dt) <= 1 keeps its fastest mode damped
+  // monotonically (no overshoot), so its effect per unit time does not depend on the step.
+  FFSI_INLINE Real shift_dt_limit() const {
+    return shift_A > Real(0) ? h / (Real(1.4715177646857693) * shift_A * u_ref) : Real(1e30);
   }
   // Tait EOS (Eq. 8) with gamma = 7, written out because powf is slow on both backends.
   FFSI_INLINE Real pressure(Real rho) const {

@@ -389,7 +389,7 @@ Real FluidSolver<Exec, D>::estimate_dt() const {
     if (P_.nu + nutmax > 0) dt = std::min(dt, Real(0.125) * P_.h * P_.h / (P_.nu + nutmax));
   }
   if (amax_ > 0) dt = std::min(dt, Real(0.25) * std::sqrt(P_.h / amax_));
-  return dt;
+  return std::min(dt, P_.shift_dt_limit());
 }
 
 template <class Exec, int D>
