@@ -1,5 +1,6 @@
 # Core tests build in the core-only mode too; the case-driven ones need the executable.
 ffsi_add_gtest(test_fluid_taylor_green LABEL validation SOURCES test_taylor_green.cpp LIBS ffsi_fluid_core)
+ffsi_add_gtest(test_fluid_beltrami_3d LABEL validation SOURCES test_beltrami_3d.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_operators LABEL unit SOURCES test_operators.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_wall_impact LABEL validation SOURCES test_wall_impact.cpp LIBS ffsi_fluid_core)
 ffsi_add_gtest(test_fluid_normal_flux_switch LABEL unit SOURCES test_normal_flux_switch.cpp LIBS ffsi_fluid_core)
