@@ -90,6 +90,25 @@ ImpactResult run_impact(bool two_sided) {
   return r;
 }
 
+// Lone particles (no column to build a pressure, so their density is not the point) beside a
+// two-sided wall of 20 particles along y = 0, from x = 0 to 20 dx, for one step.
+FluidParams<2> lone_particle_params() {
+  auto P = impact_params();
+  P.delta = 0, P.shift_A = 0;
+  P.rho_lo = Real(0.01), P.rho_hi = Real(100);
+  return P;
+}
+
+void one_step_beside_the_wall(FluidSolver<Cpu, 2>& s, const FluidHost<2>& f, Real dx, Real dt) {
+  s.set_fluid(f);
+  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
+  p1[0] = 20 * dx;
+  s.add_wall_set(wall_segment("wall", p0, p1, dx, Real(1), V<2>::zero(), true, true));
+  s.predict(dt);
+  s.correct(dt);
+  s.commit();
+}
+
 }  // namespace
 
 TEST(WallImpact, ColumnOnAOneSidedWallStopsWithTheJoukowskyPressure) {
@@ -111,14 +130,12 @@ TEST(WallImpact, ColumnThroughATwoSidedWallLoadsItWithTwiceTheJoukowskyPressure)
   EXPECT_GT(r.min_gap, 0.3);
 }
 
-// Where the guard acts: two lone particles (no column to build a pressure) shot at a two-sided
-// wall of 20 particles along y = 0, one onto the patch of wall particle 5 (it stops short of
-// the wall and is put back at 0.2 dx), one through the patch of wall particle 14 (a crossing,
-// put back on its own side). wall_event_counts must name those two wall particles and no other.
+// Where the guard acts: two lone particles shot at the two-sided wall, one onto the patch of wall
+// particle 5 (it stops short of the wall and is put back at 0.2 dx), one through the patch of wall
+// particle 14 (a crossing, put back on its own side). wall_event_counts must name those two wall
+// particles and no other.
 TEST(WallEvents, TheGuardsCorrectionsAreCountedAtTheWallParticleThatMadeThem) {
-  auto P = impact_params();
-  P.delta = 0, P.shift_A = 0;
-  P.rho_lo = Real(0.01), P.rho_hi = Real(100);  // a lone particle's density is not the point here
+  const auto P = lone_particle_params();
   FluidSolver<Cpu, 2> s(P);
   FluidHost<2> f;
   auto at = [&](double x, double y, double v) {
@@ -130,13 +147,7 @@ TEST(WallEvents, TheGuardsCorrectionsAreCountedAtTheWallParticleThatMadeThem) {
   const Real dt = Real(0.002);
   at(5.5 * dx, 0.35 * dx, -0.25 * dx / 0.002);  // ends at 0.1 dx: put back at 0.2 dx
   at(14.5 * dx, 0.3 * dx, -0.6 * dx / 0.002);   // ends at -0.3 dx: through the wall
-  s.set_fluid(f);
-  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
-  p1[0] = Real(20 * dx);
-  s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, true));
-  s.predict(dt);
-  s.correct(dt);
-  s.commit();
+  one_step_beside_the_wall(s, f, P.dx, dt);
   EXPECT_EQ(s.wall_stats().step_guard_hits, 2);
   EXPECT_EQ(s.wall_stats().step_crossings, 1);
   std::vector<long long> hits, crossings;
@@ -154,9 +165,7 @@ TEST(WallEvents, TheGuardsCorrectionsAreCountedAtTheWallParticleThatMadeThem) {
 // the wall's line beyond the end. It is not a crossing, and the guard leaves it where it is
 // (put back on the side it started from, it would be moved through the wall).
 TEST(WallEvents, AParticleGoingRoundTheWallsEndIsNotPutBackAcrossIt) {
-  auto P = impact_params();
-  P.delta = 0, P.shift_A = 0;
-  P.rho_lo = Real(0.01), P.rho_hi = Real(100);
+  const auto P = lone_particle_params();
   FluidSolver<Cpu, 2> s(P);
   const double dx = P.dx;
   const Real dt = Real(0.002);
@@ -165,13 +174,7 @@ TEST(WallEvents, AParticleGoingRoundTheWallsEndIsNotPutBackAcrossIt) {
   x[0] = Real(20.3 * dx), x[1] = Real(0.3 * dx);  // beyond the end at 20 dx, above the line
   u[0] = Real(-0.5 * dx / dt), u[1] = Real(-0.6 * dx / dt);  // to (19.8, -0.3) dx
   f.x.push_back(x), f.u.push_back(u), f.rho.push_back(P.rho0);
-  s.set_fluid(f);
-  V<2> p0 = V<2>::zero(), p1 = V<2>::zero();
-  p1[0] = Real(20 * dx);
-  s.add_wall_set(wall_segment("wall", p0, p1, P.dx, Real(1), V<2>::zero(), true, true));
-  s.predict(dt);
-  s.correct(dt);
-  s.commit();
+  one_step_beside_the_wall(s, f, P.dx, dt);
   EXPECT_EQ(s.wall_stats().step_crossings, 0);
   EXPECT_EQ(s.wall_stats().step_guard_hits, 0);
   const auto end = s.fluid_host().x[0];
