@@ -531,7 +531,8 @@ int run_coupled_fluid(const casefile::LoadedCase& lc, Scene2 scene, const std::s
                          F.density());
     LoadSender loads(c, F.density(), scene.params.dx);
     StageClock clock;
-    // Above 2 the shifting over-corrects its fastest mode each step (params.hpp, shift_number).
+    // The step keeps it <= 1 (params.hpp, shift_dt_limit); 1 means the shift, not the CFL, set
+    // the step.
     std::fprintf(stderr, "ffsi-fluid: shift number %.3g at the first step\n",
                  double(scene.params.shift_number(s.estimate_dt())));
 

@@ -24,6 +24,9 @@ enum class PressureForm : int {
 // FluidParams without a case (tests, benchmarks).
 constexpr Real kDefaultShifting = 30;
 
+// 4/e: the Gaussian's largest k^2 exp(-k^2 h^2 / 4), times h^2 (FluidParams::shift_number).
+constexpr double kShiftFastestMode = 1.4715177646857693;
+
 template <int D>
 struct FluidParams {
   using V = Vec<D, Real>;
@@ -68,12 +71,12 @@ struct FluidParams {
   // (held by shift_cap and the pressure), and its effect then depends on the step
   // (docs/filament.md, "The shifting's own step limit").
   FFSI_INLINE Real shift_number(Real dt) const {
-    return Real(1.4715177646857693) * shift_A * u_ref * dt / h;  // 4/e
+    return Real(kShiftFastestMode) * shift_A * u_ref * dt / h;
   }
   // The step the shift may take: s = shift_number(dt) <= 1 keeps its fastest mode damped
   // monotonically (no overshoot), so its effect per unit time does not depend on the step.
   FFSI_INLINE Real shift_dt_limit() const {
-    return shift_A > Real(0) ? h / (Real(1.4715177646857693) * shift_A * u_ref) : Real(1e30);
+    return shift_A > Real(0) ? h / (Real(kShiftFastestMode) * shift_A * u_ref) : Real(1e30);
   }
   // Tait EOS (Eq. 8) with gamma = 7, written out because powf is slow on both backends.
   FFSI_INLINE Real pressure(Real rho) const {
